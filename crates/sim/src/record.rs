@@ -5,7 +5,8 @@
 //! 1. **Driving**, sequential: the physics scene steps at
 //!    [`RobotConfig::dt`]; each step the world's state
 //!    ([`WorldState::at`]) moves doors and people, the controller steers
-//!    from the robot's range readings, odometry integrates the true motion
+//!    from the robot's range readings and gives way to people
+//!    ([`crate::robot`], "People"), odometry integrates the true motion
 //!    with its drift, and a stop is taken every
 //!    [`FrameSchedule::StopAndScan::spacing`] metres of travel (Duckett &
 //!    Nehmzow, section "Experiments": "stopping the wall-following robot
@@ -15,7 +16,10 @@
 //!    [`SensorSuite::capture`] with a seed derived from the run seed and the
 //!    frame index only, so the result is the same bits on any number of threads.
 
-use crate::robot::{Command, LapCounter, RobotConfig, WallFollower, WaypointFollower};
+use crate::robot::{
+    Command, LapCounter, RobotConfig, WallFollower, WaypointFollower, give_way,
+    travel_before_person,
+};
 use crate::scene::Scene;
 use crate::sensors::{Donut, OdometryModel, SensorConfig, SensorSuite};
 use crate::{SimError, WorldState};
@@ -378,6 +382,7 @@ pub fn simulate(
     let mut last_report = 0u64;
     let total_dm = (estimate * 10.0) as u64;
     let mut step = 0u64;
+    let mut people = Vec::with_capacity(world.people.len());
     loop {
         let time = step as f64 * dt;
         if time > cap {
@@ -390,7 +395,16 @@ pub fn simulate(
                 y: pose.y,
             });
         }
-        scene.apply_state(world, &WorldState::at(world, time));
+        let state = WorldState::at(world, time);
+        scene.apply_state(world, &state);
+        people.clear();
+        people.extend(
+            state
+                .people
+                .iter()
+                .zip(&world.people)
+                .map(|(&c, p)| (c, p.radius)),
+        );
         let mut closed = false;
         let command = match &mut controller {
             Controller::Wall(follower, _) => {
@@ -408,7 +422,13 @@ pub fn simulate(
                 turn_rate: 0.0,
             }
         } else {
-            command
+            // Give way to anyone in the robot's path (robot module docs, "People").
+            let travel =
+                travel_before_person(pose, robot.body.radius, &people, robot.person_margin);
+            Command {
+                speed: give_way(command.speed, travel, robot),
+                ..command
+            }
         };
         scene.drive(command.speed, command.turn_rate);
         scene.step();

@@ -19,6 +19,20 @@
 //!   it turns round wall ends and into open doorways on the followed side;
 //! - with nothing in range on that side it drives an arc toward it.
 //!
+//! # People
+//! People walk their paths whatever the robot does (their bodies are
+//! kinematic), so the robot gives way. Each step [`travel_before_person`]
+//! sweeps the robot's footprint straight ahead and finds how far it can go
+//! before it comes within [`RobotConfig::person_margin`] of touching a
+//! person in its path (footprints are circles in the plan; exact).
+//! [`give_way`] then slows the
+//! robot within 0.5 m of that travel and stops it within 0.1 m, for both
+//! controllers, so the robot waits while someone crosses its path and drives
+//! on once they have passed. It never drives into a person; a person whose
+//! own path runs straight into the waiting robot still pushes it, as a
+//! kinematic body does (give people paths that cross routes rather than run
+//! down them, as the built-in worlds do).
+//!
 //! # Laps
 //! A lap ends ([`LapCounter`]) when the robot, having travelled at least
 //! [`RobotConfig::lap_min_travel`] since the lap began and been at least
@@ -68,6 +82,10 @@ pub struct RobotConfig {
     pub stuck_distance: f64,
     /// How near a waypoint counts as reaching it, in metres (default 0.15).
     pub waypoint_tolerance: f64,
+    /// Room the robot leaves a person standing in its path, in metres of
+    /// travel before it would touch them (default 0.4; see the module docs,
+    /// "People").
+    pub person_margin: f64,
 }
 
 impl Default for RobotConfig {
@@ -85,6 +103,7 @@ impl Default for RobotConfig {
             stuck_window: 20.0,
             stuck_distance: 0.05,
             waypoint_tolerance: 0.15,
+            person_margin: 0.4,
         }
     }
 }
@@ -113,12 +132,17 @@ impl RobotConfig {
                 });
             }
         }
-        if !(self.lap_min_travel.is_finite() && self.lap_min_travel >= 0.0) {
-            return Err(SimError::InvalidParameter {
-                field: "robot.lap_min_travel".into(),
-                value: self.lap_min_travel,
-                expected: "a finite number >= 0",
-            });
+        for (field, value) in [
+            ("robot.lap_min_travel", self.lap_min_travel),
+            ("robot.person_margin", self.person_margin),
+        ] {
+            if !(value.is_finite() && value >= 0.0) {
+                return Err(SimError::InvalidParameter {
+                    field: field.into(),
+                    value,
+                    expected: "a finite number >= 0",
+                });
+            }
         }
         if self.dt > 0.2 {
             return Err(SimError::InvalidParameter {
@@ -271,14 +295,56 @@ impl WallFollower {
         // the tangent, so a corner turn does not carry the robot into the wall.
         let mut speed = c.speed * (1.0 - error.abs() / 0.7).max(0.0);
         // Slow down when anything is close ahead.
-        let clearance = ahead - c.body.radius;
-        if clearance < 0.1 {
-            speed = 0.0;
-        } else if clearance < 0.5 {
-            speed = speed.min(c.speed * clearance / 0.5);
-        }
+        speed = give_way(speed, ahead - c.body.radius, c);
         Command { speed, turn_rate }
     }
+}
+
+/// `speed` limited for `clearance` metres of free travel ahead: unchanged
+/// beyond 0.5 m, in proportion to the clearance (at full speed `c.speed`,
+/// 0.5 m) below it, and zero within 0.1 m. In metres per second.
+pub fn give_way(speed: f64, clearance: f64, c: &RobotConfig) -> f64 {
+    if clearance < 0.1 {
+        0.0
+    } else if clearance < 0.5 {
+        speed.min(c.speed * clearance / 0.5)
+    } else {
+        speed
+    }
+}
+
+/// How far the robot at `pose`, with a body of `radius` metres, can drive
+/// straight ahead before it comes within `margin` metres of touching one of
+/// `people` (each a centre and a radius, in metres) standing in its path:
+/// the distance of travel, in metres, at least 0; infinite when nobody is
+/// in the way. Only people the straight path would touch count: someone
+/// beside the robot or behind it is not in its way, and stopping there
+/// would only leave the robot standing in theirs.
+///
+/// The footprint touches a person when the centre path `p + t u` comes
+/// within `R = radius + person radius` of their centre `c`: with
+/// `a = (c - p) . u` along the heading and `b = |(c - p) x u|` across it,
+/// at `t = a - sqrt(R^2 - b^2)` if `a > 0` and `b < R`; the robot may
+/// travel `t - margin` of it.
+pub fn travel_before_person(
+    pose: Pose2,
+    radius: f64,
+    people: &[([f64; 2], f64)],
+    margin: f64,
+) -> f64 {
+    let (ux, uy) = (pose.heading.cos(), pose.heading.sin());
+    let mut best = f64::INFINITY;
+    for &(centre, person_radius) in people {
+        let (dx, dy) = (centre[0] - pose.x, centre[1] - pose.y);
+        let reach = radius + person_radius;
+        let along = dx * ux + dy * uy;
+        let across = (dx * uy - dy * ux).abs();
+        if along > 0.0 && across < reach {
+            let touch = along - (reach * reach - across * across).sqrt();
+            best = best.min((touch - margin).max(0.0));
+        }
+    }
+    best
 }
 
 /// Drives to each waypoint in turn, the list closing back to its first point.
@@ -454,6 +520,42 @@ mod tests {
             WallFollower::new(Side::Left, 0.3, &config),
             Err(SimError::InvalidParameter { .. })
         ));
+    }
+
+    #[test]
+    fn travel_before_person_by_hand() {
+        let me = Pose2::new(0.0, 0.0, 0.0);
+        let r = 0.25;
+        // Person at (2, 0.3): contact radius 0.27 + 0.25 = 0.52, 2 m along
+        // and 0.3 m across, so contact after 2 - sqrt(0.52^2 - 0.3^2) =
+        // 2 - sqrt(0.1804) = 1.5752649 m; 0.4 m short of that, 1.1752649 m.
+        let t = travel_before_person(me, 0.27, &[([2.0, 0.3], r)], 0.4);
+        assert!((t - 1.175_264_9).abs() < 1e-6, "{t}");
+        // The same turned a right angle: heading +y, person at (-0.3, 2).
+        let up = Pose2::new(0.0, 0.0, FRAC_PI_2);
+        let t = travel_before_person(up, 0.27, &[([-0.3, 2.0], r)], 0.4);
+        assert!((t - 1.175_264_9).abs() < 1e-6, "{t}");
+        // 0.6 m across (more than 0.52) is beside the path; behind is not in it.
+        let beside = travel_before_person(me, 0.27, &[([2.0, 0.6], r)], 0.4);
+        let behind = travel_before_person(me, 0.27, &[([-0.6, 0.0], r)], 0.4);
+        assert_eq!((beside, behind), (f64::INFINITY, f64::INFINITY));
+        // 0.6 m dead ahead: contact after 0.08 m, within the margin: no travel.
+        assert_eq!(travel_before_person(me, 0.27, &[([0.6, 0.0], r)], 0.4), 0.0);
+        // The nearest of several wins; nobody at all is no limit.
+        let two = [([2.0, 0.6], r), ([3.0, 0.0], r), ([2.0, 0.3], r)];
+        assert!((travel_before_person(me, 0.27, &two, 0.4) - 1.175_264_9).abs() < 1e-6);
+        assert_eq!(travel_before_person(me, 0.27, &[], 0.4), f64::INFINITY);
+    }
+
+    #[test]
+    fn give_way_slows_in_proportion_and_stops() {
+        let c = RobotConfig::default(); // speed 0.4 m/s
+        assert_eq!(give_way(0.4, 0.6, &c), 0.4);
+        // 0.25 m of clearance: 0.4 * 0.25 / 0.5 = 0.2 m/s.
+        assert!((give_way(0.4, 0.25, &c) - 0.2).abs() < 1e-12);
+        // A slower command is not raised.
+        assert_eq!(give_way(0.1, 0.25, &c), 0.1);
+        assert_eq!(give_way(0.4, 0.05, &c), 0.0);
     }
 
     #[test]

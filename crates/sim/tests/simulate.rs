@@ -312,3 +312,75 @@ fn every_builtin_world_closes_a_lap() {
         }
     }
 }
+
+/// A person pacing across the robot's path: the robot stops short of them,
+/// waits while they are in its way, and drives on once they have passed,
+/// never touching them (so the kinematic body never shoves it). Frames at
+/// 20 Hz, one per physics step, so every step is checked.
+#[test]
+fn robot_waits_for_a_person_in_its_way() {
+    use sim::WorldState;
+    use sim::record::FrameSchedule;
+    let mut world = box_room();
+    // The bottom leg of the followed rectangle runs east along y = 0.6; the
+    // person paces north-south across it at x = 3, slowly (0.1 m/s), so
+    // the robot arrives while they are in its way.
+    world.people = toml::from_str::<PeopleOnly>(
+        r##"
+        [[people]]
+        name = "pacer"
+        path = [[3.0, 1.6], [3.0, 0.3]]
+        speed = 0.1
+        clothing = "#ff0000"
+        "##,
+    )
+    .expect("person parses")
+    .people;
+    let mut config = drive_only(3);
+    config.frames = FrameSchedule::FixedRate { hz: 20.0 };
+    config.laps = Some(1);
+    let rec = simulate(&world, &config, &|_| {}).expect("the lap closes");
+    let radius = world.people[0].radius;
+    let mut waited = 0.0;
+    for pair in rec.frames.windows(2) {
+        let (a, b) = (&pair[0], &pair[1]);
+        let t = b.observation.time;
+        let person = WorldState::at(&world, t).people[0];
+        let (x, y) = (b.truth.pose.x, b.truth.pose.y);
+        let gap = (person[0] - x).hypot(person[1] - y) - radius - 0.27;
+        assert!(
+            gap > 0.0,
+            "robot at ({x:.2}, {y:.2}) touches the person at {person:?}, t = {t:.2} s"
+        );
+        let moved = a.truth.pose.distance_to(&b.truth.pose);
+        if std::env::var("DEBUG_WAIT").is_ok() {
+            eprintln!(
+                "{t:.2} robot ({x:.2},{y:.2}) person {person:?} gap {gap:.2} moved {moved:.4}"
+            );
+        }
+        if moved < 1e-3 && gap < 0.5 {
+            waited += b.observation.time - a.observation.time;
+        }
+    }
+    assert!(
+        waited >= 1.0,
+        "the robot waited only {waited} s beside the person"
+    );
+    // Without the person the same lap takes less time.
+    let mut empty = world.clone();
+    empty.people.clear();
+    let alone = simulate(&empty, &config, &|_| {}).expect("the lap closes");
+    let (with, without) = (
+        rec.frames.last().unwrap().observation.time,
+        alone.frames.last().unwrap().observation.time,
+    );
+    assert!(
+        with > without + 1.0,
+        "lap {with} s with the person, {without} s without"
+    );
+}
+
+#[derive(serde::Deserialize)]
+struct PeopleOnly {
+    people: Vec<worlds::Person>,
+}
