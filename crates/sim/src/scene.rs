@@ -437,7 +437,8 @@ impl Scene {
     /// wall, door leaf or piece of furniture along it, in metres, or `None`
     /// beyond `range_max`. People are not in these readings: the robot
     /// follows walls, not the people walking past (see
-    /// [`Scene::ahead_clearance`] for what stops it).
+    /// [`Scene::ahead_clearance`] and [`crate::robot`], "People", for what
+    /// stops it).
     pub fn ranges(&self) -> Vec<Option<f64>> {
         let filter = QueryFilter::only_fixed();
         self.cast_ring(filter, |_| true)
