@@ -269,139 +269,268 @@ pub fn rgb_to_hls_full_u8_slice(pixels: &[[u8; 3]], out: &mut Vec<[u8; 3]>) {
     out.extend(pixels.iter().map(|&p| hls_u8_with(t, p)));
 }
 
-/// Eight pixels' 8-bit H, L and S (as [`rgb_to_hls_full_u8`]), lane by lane,
-/// with AVX2: the same single-precision operations on eight lanes, `rcpps`
-/// for `rcpss`; lightness in integers (`Σ/2` rounded half to even). Returns
-/// `None` when the CPU lacks AVX2 (or off x86_64), so callers fall back to the
-/// scalar path. (The histogram loop calls [`hls_u8_block8_avx2`] directly.)
+/// Sixteen pixels' six band values, as the histogram counts them: twelve
+/// 64-bit words of eight bytes each, words `0, 2` holding H, `1, 3` S, `4, 5`
+/// L and `6, 7`, `8, 9`, `10, 11` the pixels' own R, G, B. A band's sixteen
+/// bytes are its sixteen pixels' values in an order fixed by the vector
+/// code ([`BLOCK_PIXEL_BYTE`]); a histogram does not need the order.
+pub(crate) type BandBlock = [u64; 12];
+
+/// The band of each word of a [`BandBlock`].
+pub(crate) const BLOCK_WORD_BAND: [usize; 12] = [0, 2, 0, 2, 1, 1, 3, 3, 4, 4, 5, 5];
+
+/// Where pixel `j` of a block sits among its band's sixteen bytes, for H and S
+/// (the order of the vector code's packing steps; L, R, G, B are in pixel
+/// order). Byte `i` of a band is byte `i % 8` of the band's word `i / 8`.
+#[cfg(test)]
+pub(crate) const BLOCK_PIXEL_BYTE: [usize; 16] =
+    [0, 1, 2, 3, 8, 9, 10, 11, 4, 5, 6, 7, 12, 13, 14, 15];
+
+/// The 16 bytes of band `band` (0..6) of a block, in the block's order.
+#[cfg(test)]
+pub(crate) fn block_band_bytes(block: &BandBlock, band: usize) -> [u8; 16] {
+    let mut out = [0u8; 16];
+    let words: Vec<u64> = BLOCK_WORD_BAND
+        .iter()
+        .zip(block)
+        .filter(|(b, _)| **b == band)
+        .map(|(_, w)| *w)
+        .collect();
+    for (i, o) in out.iter_mut().enumerate() {
+        *o = (words[i / 8] >> (8 * (i % 8))) as u8;
+    }
+    out
+}
+
+/// The scalar twin of [`hls_block16_avx2`]: the same words from
+/// [`rgb_to_hls_full_u8`]'s tables, H and S placed as the vector code places
+/// them, so both paths give the same block.
+#[inline(always)]
+fn hls_block16_scalar(t: &HlsTables, p: &[[u8; 3]; 16], out: &mut BandBlock) {
+    // Byte position of pixel j's H (and, 8 bytes on, S) in words 0..4.
+    const HS_BYTE: [usize; 16] = [0, 1, 2, 3, 16, 17, 18, 19, 4, 5, 6, 7, 20, 21, 22, 23];
+    let mut hs = [0u8; 32];
+    let mut rest = [0u8; 64];
+    for (j, &px) in p.iter().enumerate() {
+        let [h, l, s] = hls_u8_with(t, px);
+        hs[HS_BYTE[j]] = h;
+        hs[HS_BYTE[j] + 8] = s;
+        rest[j] = l;
+        rest[16 + j] = px[0];
+        rest[32 + j] = px[1];
+        rest[48 + j] = px[2];
+    }
+    for (w, bytes) in out
+        .iter_mut()
+        .zip(hs.chunks_exact(8).chain(rest.chunks_exact(8)))
+    {
+        let mut b8 = [0u8; 8];
+        b8.copy_from_slice(bytes);
+        *w = u64::from_le_bytes(b8);
+    }
+}
+
+/// Fills `out` with the band values of sixteen pixels ([`BandBlock`]), with
+/// AVX2 when `avx2` (the caller checked the CPU has it) or else by the scalar
+/// tables; both give the same words.
+#[inline(always)]
+pub(crate) fn hls_block16(avx2: bool, p: &[[u8; 3]; 16], out: &mut BandBlock) {
+    #[cfg(target_arch = "x86_64")]
+    if avx2 {
+        // SAFETY: `avx2` is true only when the CPU reports AVX2.
+        unsafe { hls_block16_avx2(p, out) };
+        return;
+    }
+    let _ = avx2;
+    hls_block16_scalar(hls_tables(), p, out);
+}
+
+/// The tables of the scalar conversion, fetched once ([`hls_block16`] with
+/// `avx2 = false` fetches them per call).
+#[inline]
+pub(crate) fn hls_block16_fn() -> impl Fn(&[[u8; 3]; 16], &mut BandBlock) {
+    let t = hls_tables();
+    move |p, out| hls_block16_scalar(t, p, out)
+}
+
+/// Eight pixels' 8-bit H, L and S (as [`rgb_to_hls_full_u8`]), pixel by
+/// pixel, from the vector kernel [`hls_block16_avx2`] (the eight pixels and
+/// eight copies of the last). Returns `None` when the CPU lacks AVX2 (or off
+/// x86_64), so callers fall back to the scalar path.
 #[cfg(test)]
 fn hls_u8_block8(pixels: &[[u8; 3]; 8]) -> Option<[[i32; 8]; 3]> {
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx2") {
+        let mut p16 = [pixels[7]; 16];
+        p16[..8].copy_from_slice(pixels);
+        let mut block = [0u64; 12];
         // SAFETY: AVX2 was just detected.
-        return Some(unsafe { hls_u8_block8_avx2(pixels) });
+        unsafe { hls_block16_avx2(&p16, &mut block) };
+        let (h, l, s) = (
+            block_band_bytes(&block, 0),
+            block_band_bytes(&block, 1),
+            block_band_bytes(&block, 2),
+        );
+        let mut out = [[0i32; 8]; 3];
+        for j in 0..8 {
+            out[0][j] = i32::from(h[BLOCK_PIXEL_BYTE[j]]);
+            out[1][j] = i32::from(l[j]);
+            out[2][j] = i32::from(s[BLOCK_PIXEL_BYTE[j]]);
+        }
+        return Some(out);
     }
     let _ = pixels;
     None
 }
 
+/// `pshufb` masks that gather channel `c` of sixteen interleaved pixels from
+/// the 16-byte vector `v` of their 48 bytes: byte `3j + c − 16v` for pixel
+/// `j` where it falls in that vector, −1 (zero) elsewhere.
+const DEINTERLEAVE: [[[i8; 16]; 3]; 3] = {
+    let mut m = [[[-1i8; 16]; 3]; 3];
+    let mut c = 0;
+    while c < 3 {
+        let mut v = 0;
+        while v < 3 {
+            let mut j = 0;
+            while j < 16 {
+                let at = 3 * j + c;
+                if at >= 16 * v && at < 16 * (v + 1) {
+                    m[c][v][j] = (at - 16 * v) as i8;
+                }
+                j += 1;
+            }
+            v += 1;
+        }
+        c += 1;
+    }
+    m
+};
+
+/// Sixteen pixels' band values ([`BandBlock`]) with AVX2: OpenCV's
+/// single-precision steps of [`rgb_to_hls_full_u8_opencv`] on eight lanes at
+/// a time (`rcpps` for `rcpss`, the same rounding), everything that is
+/// integer in 8-bit lanes:
+/// - `M`, `m`, `D = M − m` and the divisor `min(Σ, 510 − Σ)` of S, computed
+///   as `min(M +sat m, (255 − M) +sat (255 − m))` (saturating adds), in bytes;
+/// - `L = round_half_even(Σ / 2)` = `avg(M, m) − ((M ^ m) & avg & 1)` (`avg`
+///   rounds halves up; the correction takes it down when `Σ` is odd and the
+///   rounded-up value odd);
+/// - the sector: the hue numerator `y = a − c` with `(a, c)` = `(G, B)`,
+///   `(B, R)` or `(R, G)` (red, green, blue largest; ties to red, then
+///   green) and the offset `o` = 360 (red, `G < B`), 0, 120 or 240, chosen in
+///   bytes and widened;
+/// - greys need no special case: `D = 0` gives `0 · rcp(0) = NaN`, which
+///   converts to `i32::MIN` and saturates to 0, OpenCV's H = S = 0; the
+///   saturating packs to bytes are OpenCV's `saturate_cast<uchar>`.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 #[inline]
-pub(crate) fn hls_u8_block8_avx2(p: &[[u8; 3]; 8]) -> [[i32; 8]; 3] {
+pub(crate) fn hls_block16_avx2(p: &[[u8; 3]; 16], out: &mut BandBlock) {
     use std::arch::x86_64::{
-        _mm_loadl_epi64, _mm_loadu_si128, _mm_or_si128, _mm_setr_epi8, _mm_shuffle_epi8,
-        _mm256_add_epi32, _mm256_add_ps, _mm256_and_si256, _mm256_andnot_si256, _mm256_blendv_epi8,
-        _mm256_cmpeq_epi32, _mm256_cmpgt_epi32, _mm256_cvtepi32_ps, _mm256_cvtepu8_epi32,
-        _mm256_cvtps_epi32, _mm256_max_epi32, _mm256_min_epi32, _mm256_mul_ps, _mm256_or_si256,
-        _mm256_rcp_ps, _mm256_set1_epi32, _mm256_set1_ps, _mm256_srli_epi32, _mm256_storeu_si256,
-        _mm256_sub_epi32,
+        __m128i, __m256, _mm_adds_epu8, _mm_and_si128, _mm_andnot_si128, _mm_avg_epu8,
+        _mm_blendv_epi8, _mm_cmpeq_epi8, _mm_loadu_si128, _mm_max_epu8, _mm_min_epu8, _mm_or_si128,
+        _mm_set1_epi8, _mm_shuffle_epi8, _mm_srli_si128, _mm_storeu_si128, _mm_sub_epi8,
+        _mm_xor_si128, _mm256_add_ps, _mm256_castsi256_si128, _mm256_cvtepi16_epi32,
+        _mm256_cvtepi32_ps, _mm256_cvtepu8_epi16, _mm256_cvtepu8_epi32, _mm256_cvtps_epi32,
+        _mm256_extracti128_si256, _mm256_mul_ps, _mm256_packs_epi32, _mm256_packus_epi16,
+        _mm256_rcp_ps, _mm256_set1_ps, _mm256_storeu_si256, _mm256_sub_epi16,
     };
-    // Deinterleave the 24 bytes: bytes 0..16 and 16..24, one shuffle each per
-    // channel, then widen the eight bytes to i32 lanes.
-    let bytes = p.as_ptr().cast::<u8>();
-    // SAFETY: `p` is 24 contiguous bytes; the loads read bytes 0..16 and 16..24.
-    let (lo, hi) = unsafe {
+    let bytes = p.as_ptr().cast::<__m128i>();
+    // SAFETY: `p` is 48 contiguous bytes: three unaligned 16-byte loads.
+    let (v0, v1, v2) = unsafe {
         (
-            _mm_loadu_si128(bytes.cast()),
-            _mm_loadl_epi64(bytes.add(16).cast()),
+            _mm_loadu_si128(bytes),
+            _mm_loadu_si128(bytes.add(1)),
+            _mm_loadu_si128(bytes.add(2)),
         )
     };
-    let z = -1i8;
-    let ch = |c: i8| {
-        let l = _mm_shuffle_epi8(
-            lo,
-            _mm_setr_epi8(
-                c,
-                c + 3,
-                c + 6,
-                c + 9,
-                c + 12,
-                if c == 0 { 15 } else { z },
-                z,
-                z,
-                z,
-                z,
-                z,
-                z,
-                z,
-                z,
-                z,
-                z,
-            ),
-        );
-        // In the high part, channel c of pixel j (≥ 5 or 6) sits at 3j + c − 16.
-        let (a, b, d) = match c {
-            0 => (z, 2, 5),
-            1 => (0, 3, 6),
-            _ => (1, 4, 7),
-        };
-        let h = _mm_shuffle_epi8(
-            hi,
-            _mm_setr_epi8(z, z, z, z, z, a, b, d, z, z, z, z, z, z, z, z),
-        );
-        _mm256_cvtepu8_epi32(_mm_or_si128(l, h))
+    // Deinterleave: channel c of pixel j is byte 3j + c of the 48; each
+    // channel gathers its bytes from the three vectors ([`DEINTERLEAVE`]).
+    let mask = |c: usize, v: usize| {
+        // SAFETY: each mask is 16 bytes.
+        unsafe { _mm_loadu_si128(DEINTERLEAVE[c][v].as_ptr().cast()) }
     };
-    let (r, g, b) = (ch(0), ch(1), ch(2));
-    let i = _mm256_set1_epi32;
-    let max = _mm256_max_epi32(_mm256_max_epi32(r, g), b);
-    let min = _mm256_min_epi32(_mm256_min_epi32(r, g), b);
-    let d = _mm256_sub_epi32(max, min);
-    let sum = _mm256_add_epi32(max, min);
-    let chromatic = _mm256_cmpgt_epi32(d, i(0));
-    // L = round_half_even(Σ / 2) = q + (q & Σ & 1) with q = Σ >> 1.
-    let q = _mm256_srli_epi32::<1>(sum);
-    let l = _mm256_add_epi32(q, _mm256_and_si256(_mm256_and_si256(q, sum), i(1)));
-    // S = round(255 · (D · rcp(Σ < 255 ? Σ : 510 − Σ))).
-    let den = _mm256_blendv_epi8(
-        _mm256_sub_epi32(i(510), sum),
-        sum,
-        _mm256_cmpgt_epi32(i(255), sum),
+    let gather = |c: usize| {
+        _mm_or_si128(
+            _mm_or_si128(
+                _mm_shuffle_epi8(v0, mask(c, 0)),
+                _mm_shuffle_epi8(v1, mask(c, 1)),
+            ),
+            _mm_shuffle_epi8(v2, mask(c, 2)),
+        )
+    };
+    let (r, g, b) = (gather(0), gather(1), gather(2));
+    let ones = _mm_set1_epi8(-1);
+    let max = _mm_max_epu8(_mm_max_epu8(r, g), b);
+    let min = _mm_min_epu8(_mm_min_epu8(r, g), b);
+    let d = _mm_sub_epi8(max, min);
+    let den = _mm_min_epu8(
+        _mm_adds_epu8(max, min),
+        _mm_adds_epu8(_mm_xor_si128(max, ones), _mm_xor_si128(min, ones)),
     );
-    let df = _mm256_cvtepi32_ps(d);
-    let sf = _mm256_mul_ps(
-        _mm256_set1_ps(255.0),
-        _mm256_mul_ps(df, _mm256_rcp_ps(_mm256_cvtepi32_ps(den))),
-    );
-    let clamp = |v| _mm256_min_epi32(_mm256_max_epi32(v, i(0)), i(255));
-    let s = _mm256_and_si256(clamp(_mm256_cvtps_epi32(sf)), chromatic);
-    // H = round((y · (60 · rcp(D)) + o) · 255/360).
-    let mr = _mm256_cmpeq_epi32(max, r);
-    let mg = _mm256_andnot_si256(mr, _mm256_cmpeq_epi32(max, g));
-    let mb = _mm256_andnot_si256(_mm256_or_si256(mr, mg), i(-1));
-    let y = _mm256_or_si256(
-        _mm256_or_si256(
-            _mm256_and_si256(mr, _mm256_sub_epi32(g, b)),
-            _mm256_and_si256(mg, _mm256_sub_epi32(b, r)),
+    let avg = _mm_avg_epu8(max, min);
+    let l = _mm_sub_epi8(
+        avg,
+        _mm_and_si128(
+            _mm_and_si128(_mm_xor_si128(max, min), avg),
+            _mm_set1_epi8(1),
         ),
-        _mm256_and_si256(mb, _mm256_sub_epi32(r, g)),
     );
-    let o = _mm256_or_si256(
-        _mm256_or_si256(
-            _mm256_and_si256(mr, _mm256_and_si256(_mm256_cmpgt_epi32(b, g), i(360))),
-            _mm256_and_si256(mg, i(120)),
-        ),
-        _mm256_and_si256(mb, i(240)),
+    let mr = _mm_cmpeq_epi8(max, r);
+    let mg = _mm_andnot_si128(mr, _mm_cmpeq_epi8(max, g));
+    // blendv(x, y, m) takes y where m is set.
+    let a = _mm_blendv_epi8(_mm_blendv_epi8(r, b, mg), g, mr);
+    let c = _mm_blendv_epi8(_mm_blendv_epi8(g, r, mg), b, mr);
+    // Offsets halved to fit a byte: 360 → 180 (red, a < c), 0, 120 → 60, 240 → 120.
+    let below = _mm_xor_si128(_mm_cmpeq_epi8(_mm_max_epu8(a, c), a), ones);
+    let o2 = _mm_blendv_epi8(
+        _mm_blendv_epi8(_mm_set1_epi8(120), _mm_set1_epi8(60), mg),
+        _mm_and_si128(below, _mm_set1_epi8(-76)), // 180 as a byte
+        mr,
     );
-    let inv = _mm256_mul_ps(_mm256_set1_ps(60.0), _mm256_rcp_ps(df));
-    let hf = _mm256_mul_ps(
-        _mm256_add_ps(
-            _mm256_mul_ps(_mm256_cvtepi32_ps(y), inv),
-            _mm256_cvtepi32_ps(o),
-        ),
-        _mm256_set1_ps(HUE_SCALE_FULL),
-    );
-    let h = _mm256_and_si256(clamp(_mm256_cvtps_epi32(hf)), chromatic);
-    let mut hv = [0i32; 8];
-    let mut lv = [0i32; 8];
-    let mut sv = [0i32; 8];
-    // SAFETY: each array holds eight i32 (32 bytes); unaligned stores.
+    let dst = out.as_mut_ptr();
+    // SAFETY: `out` is twelve u64 (96 bytes): 16-byte stores at words 4..12
+    // here, one 32-byte store at words 0..4 below, all unaligned.
     unsafe {
-        _mm256_storeu_si256(hv.as_mut_ptr().cast(), h);
-        _mm256_storeu_si256(lv.as_mut_ptr().cast(), l);
-        _mm256_storeu_si256(sv.as_mut_ptr().cast(), s);
+        _mm_storeu_si128(dst.add(4).cast(), l);
+        _mm_storeu_si128(dst.add(6).cast(), r);
+        _mm_storeu_si128(dst.add(8).cast(), g);
+        _mm_storeu_si128(dst.add(10).cast(), b);
     }
-    [hv, lv, sv]
+    let y = _mm256_sub_epi16(_mm256_cvtepu8_epi16(a), _mm256_cvtepu8_epi16(c));
+    // Bytes to eight f32 lanes: pixels 0..8, then 8..16.
+    let f8 = |v: __m128i| -> (__m256, __m256) {
+        (
+            _mm256_cvtepi32_ps(_mm256_cvtepu8_epi32(v)),
+            _mm256_cvtepi32_ps(_mm256_cvtepu8_epi32(_mm_srli_si128::<8>(v))),
+        )
+    };
+    let (d0, d1) = f8(d);
+    let (n0, n1) = f8(den);
+    let (o0, o1) = f8(o2);
+    let y0 = _mm256_cvtepi32_ps(_mm256_cvtepi16_epi32(_mm256_castsi256_si128(y)));
+    let y1 = _mm256_cvtepi32_ps(_mm256_cvtepi16_epi32(_mm256_extracti128_si256::<1>(y)));
+    let k = _mm256_set1_ps(HUE_SCALE_FULL);
+    let sixty = _mm256_set1_ps(60.0);
+    let two = _mm256_set1_ps(2.0);
+    let full = _mm256_set1_ps(255.0);
+    // S = round(255 · (D · rcp(den))); H = round((y · (60 · rcp(D)) + o) · 255/360).
+    let s_of = |d: __m256, n: __m256| {
+        _mm256_cvtps_epi32(_mm256_mul_ps(full, _mm256_mul_ps(d, _mm256_rcp_ps(n))))
+    };
+    let h_of = |d: __m256, y: __m256, o: __m256| {
+        let inv = _mm256_mul_ps(sixty, _mm256_rcp_ps(d));
+        _mm256_cvtps_epi32(_mm256_mul_ps(
+            _mm256_add_ps(_mm256_mul_ps(y, inv), _mm256_mul_ps(o, two)),
+            k,
+        ))
+    };
+    let s16 = _mm256_packs_epi32(s_of(d0, n0), s_of(d1, n1));
+    let h16 = _mm256_packs_epi32(h_of(d0, y0, o0), h_of(d1, y1, o1));
+    let hs = _mm256_packus_epi16(h16, s16);
+    // SAFETY: see above (words 0..4).
+    unsafe { _mm256_storeu_si256(dst.cast(), hs) };
 }
 
 /// A converter from RGB to 8-bit HLS (as [`rgb_to_hls_full_u8`]) with its
@@ -625,6 +754,50 @@ mod tests {
                     for (j, p) in block.iter().enumerate() {
                         let o = [h[j], l[j], s[j]].map(|v| v as u8);
                         assert_eq!(o, rgb_to_hls_full_u8_opencv(*p), "{p:?}");
+                        n += 1;
+                    }
+                }
+            }
+        }
+        assert_eq!(n, 1 << 24);
+    }
+
+    #[test]
+    fn both_block_paths_equal_the_opencv_port_on_every_colour_and_lane() {
+        // Sixteen consecutive blues per block, so every colour passes through
+        // every lane of the vector code and of the scalar twin's layout.
+        let avx2 = {
+            #[cfg(target_arch = "x86_64")]
+            {
+                std::arch::is_x86_feature_detected!("avx2")
+            }
+            #[cfg(not(target_arch = "x86_64"))]
+            {
+                false
+            }
+        };
+        let scalar = hls_block16_fn();
+        let mut block = [[0u8; 3]; 16];
+        let (mut fast, mut slow) = ([0u64; 12], [0u64; 12]);
+        let mut n = 0;
+        for r in 0..=255u8 {
+            for g in 0..=255u8 {
+                for b in (0..=255u8).step_by(16) {
+                    let shift = usize::from(g) % 16; // rotate which lane gets which blue
+                    for (j, p) in block.iter_mut().enumerate() {
+                        *p = [r, g, b + ((j + shift) % 16) as u8];
+                    }
+                    scalar(&block, &mut slow);
+                    if avx2 {
+                        hls_block16(true, &block, &mut fast);
+                        assert_eq!(fast, slow, "{:?}", block[0]);
+                    }
+                    let bands: Vec<[u8; 16]> = (0..6).map(|k| block_band_bytes(&slow, k)).collect();
+                    for (j, p) in block.iter().enumerate() {
+                        let want = rgb_to_hls_full_u8_opencv(*p);
+                        let at = BLOCK_PIXEL_BYTE[j];
+                        assert_eq!([bands[0][at], bands[1][j], bands[2][at]], want, "{p:?}");
+                        assert_eq!([bands[3][j], bands[4][j], bands[5][j]], *p);
                         n += 1;
                     }
                 }

@@ -105,6 +105,12 @@ pub enum HistogramError {
         /// The number of pixels it holds.
         pixels: usize,
     },
+    /// The ring has more pixels than the 32-bit counters hold.
+    #[error("ring of {pixels} pixels is too large to count (at most 4,294,967,295)")]
+    TooManyPixels {
+        /// The number of pixels.
+        pixels: usize,
+    },
     /// Values given to [`BandHistograms::from_values`] do not fill six bands.
     #[error("{len} values do not make {BANDS} bands of {bins} bins")]
     BadLength {
@@ -179,90 +185,197 @@ fn check_ring(ring: &Ring) -> Result<(), HistogramError> {
 
 /// Raw counts of the six 8-bit bands (H, L, S, then R, G, B or r, g, b) of
 /// `pixels`: `counts[b][v]` is the number of pixels whose band `b` has value
-/// `v`.
+/// `v`. The counters are 32-bit: beyond `u32::MAX` pixels they wrap
+/// ([`band_histograms`] refuses such rings).
+///
+/// Sixteen pixels at a time: their six band values are computed together
+/// (with AVX2 when the CPU has it, chosen at run time; the scalar tables
+/// otherwise, same values), then counted into four sets of counters, so that
+/// runs of equal values (uniform walls) do not serialise on one counter, and
+/// the sets summed at the end.
 pub fn band_counts(pixels: &[[u8; 3]], band_set: BandSet) -> [[u32; 256]; BANDS] {
-    match band_set {
-        BandSet::Rgb => counts_with(pixels, |p| p),
-        BandSet::NormalisedRgb => counts_with(pixels, colour::normalised_u8_fn()),
-    }
+    count_bands(pixels, band_set, simd_available())
 }
 
-/// Counts H, L, S and `second(pixel)`'s three bytes. Two sets of counters,
-/// for even and odd pixels, so that runs of equal values (uniform walls) do
-/// not serialise on one counter.
-#[inline(always)]
-fn counts_with(pixels: &[[u8; 3]], second: impl Fn([u8; 3]) -> [u8; 3]) -> [[u32; 256]; BANDS] {
+/// Whether the AVX2 counting path can run on this CPU.
+fn simd_available() -> bool {
     #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx2") {
-        // SAFETY: AVX2 was just detected.
-        return unsafe { counts_avx2(pixels, second) };
+    {
+        std::arch::is_x86_feature_detected!("avx2")
     }
-    counts_scalar(pixels, second)
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
 }
 
 type Counts = [[u32; 256]; BANDS];
 
-/// Adds one pixel's six band values to `c`.
-#[inline(always)]
-fn count_one(c: &mut Counts, hls: [u8; 3], s: [u8; 3]) {
-    c[0][usize::from(hls[0])] += 1;
-    c[1][usize::from(hls[1])] += 1;
-    c[2][usize::from(hls[2])] += 1;
-    c[3][usize::from(s[0])] += 1;
-    c[4][usize::from(s[1])] += 1;
-    c[5][usize::from(s[2])] += 1;
+/// [`band_counts`] on the AVX2 path (`avx2`, which the caller has checked) or
+/// the scalar one.
+fn count_bands(pixels: &[[u8; 3]], band_set: BandSet, avx2: bool) -> Counts {
+    let normalised = band_set == BandSet::NormalisedRgb;
+    #[cfg(target_arch = "x86_64")]
+    if avx2 {
+        // SAFETY: `avx2` is true only when the CPU reports AVX2.
+        return unsafe {
+            if normalised {
+                counts_avx2::<true>(pixels)
+            } else {
+                counts_avx2::<false>(pixels)
+            }
+        };
+    }
+    let _ = avx2;
+    if normalised {
+        counts_blocks::<true, false>(pixels)
+    } else {
+        counts_blocks::<false, false>(pixels)
+    }
 }
 
-fn merge(mut even: Counts, odd: &Counts) -> Counts {
-    for (e, o) in even.iter_mut().zip(odd) {
-        for (a, b) in e.iter_mut().zip(o) {
-            *a += b;
-        }
-    }
-    even
-}
-
-#[inline(always)]
-fn counts_scalar(pixels: &[[u8; 3]], second: impl Fn([u8; 3]) -> [u8; 3]) -> Counts {
-    let mut even = [[0u32; 256]; BANDS];
-    let mut odd = [[0u32; 256]; BANDS];
-    let hls = colour::hls_u8_fn();
-    let pairs = pixels.chunks_exact(2);
-    let rest = pairs.remainder();
-    for pair in pairs {
-        count_one(&mut even, hls(pair[0]), second(pair[0]));
-        count_one(&mut odd, hls(pair[1]), second(pair[1]));
-    }
-    for &p in rest {
-        count_one(&mut even, hls(p), second(p));
-    }
-    merge(even, &odd)
-}
-
-/// The counting loop compiled for AVX2: eight pixels' H, L, S at a time
-/// ([`colour::hls_u8_block8_avx2`], inlined here), the rest one by one.
+/// The counting loop compiled for AVX2 ([`colour::hls_block16_avx2`] inlined).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-fn counts_avx2(pixels: &[[u8; 3]], second: impl Fn([u8; 3]) -> [u8; 3]) -> Counts {
-    let mut even = [[0u32; 256]; BANDS];
-    let mut odd = [[0u32; 256]; BANDS];
-    let blocks = pixels.chunks_exact(8);
-    let rest = blocks.remainder();
-    for block in blocks {
-        // `chunks_exact(8)` gives eight pixels, so the conversion cannot fail.
-        let block: &[[u8; 3]; 8] = block.try_into().unwrap_or(&[[0; 3]; 8]);
-        let [h, l, s] = colour::hls_u8_block8_avx2(block);
-        for j in (0..8).step_by(2) {
-            let lane = |k: usize| [h[k] as u8, l[k] as u8, s[k] as u8];
-            count_one(&mut even, lane(j), second(block[j]));
-            count_one(&mut odd, lane(j + 1), second(block[j + 1]));
+fn counts_avx2<const NORMALISED: bool>(pixels: &[[u8; 3]]) -> Counts {
+    counts_blocks::<NORMALISED, true>(pixels)
+}
+
+/// Sets of counters: byte `k` of a block's word goes to set `k % 4`, so a run
+/// of equal values (a uniform wall) spreads over four counters instead of
+/// waiting on one.
+const SETS: usize = 4;
+/// Distance between two bands' counters in a set, in counters: 256 and 16
+/// spare, so that no two bands (nor sets) lie a multiple of 4 KiB apart, where
+/// the CPU would mistake a store for one a later load depends on (4K
+/// aliasing; it doubles the time on uniform rings).
+const BAND_STRIDE: usize = 272;
+/// Distance between two sets, in counters (six bands and 16 spare; see
+/// [`BAND_STRIDE`]).
+const SET_STRIDE: usize = BANDS * BAND_STRIDE + 16;
+
+/// Four sets of 32-bit counters (26 KiB, in L1 cache beside the block).
+struct SubCounts {
+    c: [u32; SETS * SET_STRIDE],
+}
+
+impl SubCounts {
+    /// Adds a block's 96 band values. Written out word by word so that each
+    /// band's offset is a constant of the addressing (one `add` to memory per
+    /// value).
+    #[inline(always)]
+    fn add(&mut self, block: &colour::BandBlock) {
+        const B: [usize; 12] = colour::BLOCK_WORD_BAND;
+        self.add_word::<{ B[0] }>(block[0]);
+        self.add_word::<{ B[1] }>(block[1]);
+        self.add_word::<{ B[2] }>(block[2]);
+        self.add_word::<{ B[3] }>(block[3]);
+        self.add_word::<{ B[4] }>(block[4]);
+        self.add_word::<{ B[5] }>(block[5]);
+        self.add_word::<{ B[6] }>(block[6]);
+        self.add_word::<{ B[7] }>(block[7]);
+        self.add_word::<{ B[8] }>(block[8]);
+        self.add_word::<{ B[9] }>(block[9]);
+        self.add_word::<{ B[10] }>(block[10]);
+        self.add_word::<{ B[11] }>(block[11]);
+    }
+
+    /// Adds a word's eight values, low byte first; byte `k` goes to set
+    /// `k % 4`.
+    #[inline(always)]
+    fn add_word<const BAND: usize>(&mut self, w: u64) {
+        for k in 0..8 {
+            let v = usize::from((w >> (8 * k)) as u8);
+            self.c[(k % SETS) * SET_STRIDE + BAND * BAND_STRIDE + v] += 1;
         }
     }
+
+    /// The sets summed (wrapping beyond `u32::MAX`, as documented).
+    #[inline(always)]
+    fn totals(&self) -> Counts {
+        let mut totals = [[0u32; 256]; BANDS];
+        for (b, total) in totals.iter_mut().enumerate() {
+            for (v, t) in total.iter_mut().enumerate() {
+                let i = b * BAND_STRIDE + v;
+                *t = self.c[i]
+                    .wrapping_add(self.c[SET_STRIDE + i])
+                    .wrapping_add(self.c[2 * SET_STRIDE + i])
+                    .wrapping_add(self.c[3 * SET_STRIDE + i]);
+            }
+        }
+        totals
+    }
+}
+
+/// Replaces a block's R, G, B words by normalised r, g, b (pixel `j` at byte
+/// `j` of its band's two words).
+#[inline(always)]
+fn normalise_block(
+    norm: &impl Fn([u8; 3]) -> [u8; 3],
+    pixels: &[[u8; 3]; 16],
+    block: &mut colour::BandBlock,
+) {
+    let mut bytes = [[0u8; 16]; 3];
+    for (j, &p) in pixels.iter().enumerate() {
+        let n = norm(p);
+        for c in 0..3 {
+            bytes[c][j] = n[c];
+        }
+    }
+    for c in 0..3 {
+        for half in 0..2 {
+            let mut w = [0u8; 8];
+            w.copy_from_slice(&bytes[c][8 * half..8 * half + 8]);
+            block[6 + 2 * c + half] = u64::from_le_bytes(w);
+        }
+    }
+}
+
+/// The counting loop, software-pipelined: block `i + 1`'s band values are
+/// computed before block `i`'s are counted, so the conversion's latency hides
+/// behind the counting (which is bound by one store per value).
+#[inline(always)]
+fn counts_blocks<const NORMALISED: bool, const AVX2: bool>(pixels: &[[u8; 3]]) -> Counts {
+    let mut sets = SubCounts {
+        c: [0; SETS * SET_STRIDE],
+    };
+    let norm = colour::normalised_u8_fn();
+    let scalar = colour::hls_block16_fn();
+    let convert = |px: &[[u8; 3]]| {
+        // The callers pass chunks of exactly sixteen pixels.
+        let px: &[[u8; 3]; 16] = px.try_into().unwrap_or(&[[0; 3]; 16]);
+        let mut block = [0u64; 12];
+        if AVX2 {
+            colour::hls_block16(true, px, &mut block);
+        } else {
+            scalar(px, &mut block);
+        }
+        if NORMALISED {
+            normalise_block(&norm, px, &mut block);
+        }
+        block
+    };
+    let mut blocks = pixels.chunks_exact(16);
+    let rest = blocks.remainder();
+    if let Some(first) = blocks.next() {
+        let mut current = convert(first);
+        for px in blocks {
+            let next = convert(px);
+            sets.add(&current);
+            current = next;
+        }
+        sets.add(&current);
+    }
+    let mut totals = sets.totals();
     let hls = colour::hls_u8_fn();
     for &p in rest {
-        count_one(&mut even, hls(p), second(p));
+        let [h, l, s] = hls(p);
+        let second = if NORMALISED { norm(p) } else { p };
+        for (band, v) in [h, l, s].into_iter().chain(second).enumerate() {
+            totals[band][usize::from(v)] = totals[band][usize::from(v)].wrapping_add(1);
+        }
     }
-    merge(even, &odd)
+    totals
 }
 
 /// Folds 256 counts of 8-bit values into `bins` bins (`v` → `v · bins / 256`),
@@ -309,33 +422,94 @@ fn check_bins(bins: usize) -> Result<(), HistogramError> {
 /// [`BandHistogramParameters::filter_width`] bins with zero padding (the order
 /// of the peer script `hist_build.py`; normalising after filtering would only
 /// rescale by the mass the padding lost).
+///
+/// Both steps are linear, so they are done at once on the integer counts:
+/// bin `i` is `W_i · (1 / (n · w))`, where `W_i` is the exact integer sum of
+/// the counts in the filter's window (from prefix sums), `n` the number of
+/// pixels and `w` the filter width; one rounding of the factor and one of the
+/// product, so each value is within one unit in the last place of
+/// `W_i / (n · w)` (and exact when `n · w` is a power of two).
 pub fn band_histograms(
     ring: &Ring,
     parameters: &BandHistogramParameters,
 ) -> Result<BandHistograms, HistogramError> {
+    band_histograms_with(ring, parameters, simd_available())
+}
+
+fn band_histograms_with(
+    ring: &Ring,
+    parameters: &BandHistogramParameters,
+    avx2: bool,
+) -> Result<BandHistograms, HistogramError> {
     check_ring(ring)?;
     check_bins(parameters.bins)?;
-    if parameters.filter_width.is_multiple_of(2) {
-        return Err(HistogramError::BadFilterWidth {
-            width: parameters.filter_width,
-        });
+    let width = parameters.filter_width;
+    if width.is_multiple_of(2) {
+        return Err(HistogramError::BadFilterWidth { width });
+    }
+    let pixels = ring.pixels.len();
+    if u32::try_from(pixels).is_err() {
+        return Err(HistogramError::TooManyPixels { pixels });
     }
     let bins = parameters.bins;
-    let counts = band_counts(&ring.pixels, parameters.band_set);
-    let inv = 1.0 / ring.pixels.len() as f64;
-    let mut raw = vec![0.0; bins];
+    let counts = count_bands(&ring.pixels, parameters.band_set, avx2);
+    let scale = 1.0 / (pixels as f64 * width as f64);
     let mut values = vec![0.0; BANDS * bins];
-    for (b, band) in counts.iter().enumerate() {
-        raw.iter_mut().for_each(|v| *v = 0.0);
-        fold(band, &mut raw);
-        raw.iter_mut().for_each(|v| *v *= inv);
-        average_filter(
-            &raw,
-            parameters.filter_width,
-            &mut values[b * bins..(b + 1) * bins],
-        );
+    let mut folded = [0u32; 256];
+    let mut prefix = [0u32; 257];
+    for (band, out) in counts.iter().zip(values.chunks_exact_mut(bins)) {
+        let c: &[u32] = if bins == 256 {
+            band
+        } else {
+            folded.fill(0);
+            for (v, &n) in band.iter().enumerate() {
+                folded[v * bins / 256] += n;
+            }
+            &folded[..bins]
+        };
+        // prefix[j] = c[0] + … + c[j − 1]; the window of bin i is
+        // [i − w/2, i + w/2] clipped to the bins, so W_i = prefix[hi] − prefix[lo].
+        let mut run = 0u32;
+        for (p, &n) in prefix[1..=bins].iter_mut().zip(c) {
+            run += n;
+            *p = run;
+        }
+        box_sums(&prefix[..=bins], width / 2, scale, out);
     }
     Ok(BandHistograms { bins, values })
+}
+
+/// `out[i] = (prefix[min(i + half + 1, n)] − prefix[max(i − half, 0)]) · scale`
+/// for `n = out.len()` (`prefix` has `n + 1` entries): the window sums of a
+/// box filter of width `2 · half + 1` with zero padding, scaled. The middle
+/// bins, whose window is not clipped, in one loop the compiler vectorises.
+fn box_sums(prefix: &[u32], half: usize, scale: f64, out: &mut [f64]) {
+    let n = out.len();
+    let window = |i: usize| {
+        let hi = (i + half + 1).min(n);
+        let lo = i.saturating_sub(half);
+        f64::from(prefix[hi] - prefix[lo]) * scale
+    };
+    if n < 2 * half + 1 {
+        for (i, o) in out.iter_mut().enumerate() {
+            *o = window(i);
+        }
+        return;
+    }
+    let width = 2 * half + 1;
+    for (i, o) in out.iter_mut().enumerate().take(half) {
+        *o = window(i);
+    }
+    for ((o, &hi), &lo) in out[half..n - half]
+        .iter_mut()
+        .zip(&prefix[width..=n])
+        .zip(&prefix[..=n - width])
+    {
+        *o = f64::from(hi - lo) * scale;
+    }
+    for (i, o) in out.iter_mut().enumerate().skip(n - half) {
+        *o = window(i);
+    }
 }
 
 /// Parameters of Werner et al.'s plain histograms (section III, figure 4).
@@ -409,6 +583,147 @@ fn normalised_bands(counts: &[[u32; 256]], bins: usize, pixels: usize) -> Vec<f6
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Pixels from a small LCG (Numerical Recipes constants); with `flat`,
+    /// runs of equal pixels as on a uniform wall.
+    fn lcg_pixels(seed: u32, n: usize, flat: bool) -> Vec<[u8; 3]> {
+        let mut state = seed;
+        let mut byte = || {
+            state = state.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+            (state >> 24) as u8
+        };
+        let mut out = Vec::with_capacity(n);
+        while out.len() < n {
+            let p = [byte(), byte(), byte()];
+            let run = if flat {
+                1 + usize::from(byte() % 40)
+            } else {
+                1
+            };
+            for _ in 0..run.min(n - out.len()) {
+                out.push(p);
+            }
+        }
+        out
+    }
+
+    /// Counts pixel by pixel with the step-by-step OpenCV port: the reference
+    /// the block paths are held to.
+    fn reference_counts(pixels: &[[u8; 3]], band_set: BandSet) -> Counts {
+        let mut c = [[0u32; 256]; BANDS];
+        for &p in pixels {
+            let hls = colour::rgb_to_hls_full_u8_opencv(p);
+            let second = match band_set {
+                BandSet::Rgb => p,
+                BandSet::NormalisedRgb => colour::normalised_rgb_u8(p),
+            };
+            for (band, v) in hls.into_iter().chain(second).enumerate() {
+                c[band][usize::from(v)] += 1;
+            }
+        }
+        c
+    }
+
+    #[test]
+    fn block_counts_equal_pixel_by_pixel_counts_on_both_paths() {
+        // Lengths around the 16-pixel block: none, a remainder only, exact
+        // blocks, blocks and a remainder; noise, and runs of equal pixels;
+        // plus the extremes (black, white, greys, primaries) of `edge`.
+        let mut edge: Vec<[u8; 3]> = vec![[0, 0, 0], [255, 255, 255], [7, 7, 7], [255, 0, 0]];
+        edge.extend([
+            [0, 255, 0],
+            [0, 0, 255],
+            [255, 0, 1],
+            [1, 0, 255],
+            [0, 1, 1],
+        ]);
+        edge.extend([
+            [254, 255, 255],
+            [128, 127, 127],
+            [255, 254, 0],
+            [0, 255, 254],
+        ]);
+        let mut cases = vec![edge.clone(), edge.repeat(5)];
+        for (seed, n) in [(1, 0), (2, 5), (3, 16), (4, 48), (5, 1000), (6, 14_401)] {
+            cases.push(lcg_pixels(seed, n, false));
+            cases.push(lcg_pixels(seed + 100, n, true));
+        }
+        for pixels in &cases {
+            for band_set in [BandSet::Rgb, BandSet::NormalisedRgb] {
+                let want = reference_counts(pixels, band_set);
+                let scalar = count_bands(pixels, band_set, false);
+                assert_eq!(
+                    scalar,
+                    want,
+                    "scalar, {} pixels, {band_set:?}",
+                    pixels.len()
+                );
+                if simd_available() {
+                    let simd = count_bands(pixels, band_set, true);
+                    assert_eq!(simd, want, "AVX2, {} pixels, {band_set:?}", pixels.len());
+                }
+            }
+        }
+        // Every pixel counted once per band.
+        let counts = band_counts(&cases[cases.len() - 1], BandSet::Rgb);
+        for band in &counts {
+            assert_eq!(band.iter().sum::<u32>(), 14_401);
+        }
+    }
+
+    #[test]
+    fn fused_filter_equals_normalise_then_average_filter() {
+        // The fused pass (window sums of integer counts, one scale) against the
+        // two steps done separately, for several bins and widths, including a
+        // filter wider than the histogram.
+        let pixels = lcg_pixels(9, 3_001, true);
+        let ring = Ring {
+            width: 3_001,
+            height: 1,
+            pixels,
+        };
+        let counts = band_counts(&ring.pixels, BandSet::Rgb);
+        for bins in [256, 100, 7, 1] {
+            for width in [1, 3, 5, 9, 301] {
+                let p = BandHistogramParameters {
+                    bins,
+                    filter_width: width,
+                    band_set: BandSet::Rgb,
+                };
+                let h = band_histograms(&ring, &p).expect("valid");
+                for (b, band) in counts.iter().enumerate() {
+                    let mut raw = vec![0.0; bins];
+                    fold(band, &mut raw);
+                    raw.iter_mut().for_each(|v| *v /= 3_001.0);
+                    let mut want = vec![0.0; bins];
+                    average_filter(&raw, width, &mut want);
+                    for (i, (&got, &w)) in h.band(b).iter().zip(&want).enumerate() {
+                        assert!(
+                            (got - w).abs() <= 4.0 * f64::EPSILON * w.max(1e-300),
+                            "bins {bins} width {width} band {b} bin {i}: {got} vs {w}"
+                        );
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn both_paths_give_the_same_histogram_bits() {
+        let ring = Ring {
+            width: 37,
+            height: 11,
+            pixels: lcg_pixels(21, 37 * 11, false),
+        };
+        let p = BandHistogramParameters::default();
+        let scalar = band_histograms_with(&ring, &p, false).expect("valid");
+        if simd_available() {
+            let simd = band_histograms_with(&ring, &p, true).expect("valid");
+            let bits =
+                |h: &BandHistograms| h.as_slice().iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&scalar), bits(&simd));
+        }
+    }
 
     #[test]
     fn average_filter_by_hand() {
