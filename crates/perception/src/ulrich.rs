@@ -577,8 +577,8 @@ impl Recogniser for UlrichClassifier {
     }
 }
 
-/// What is wrong with the references given to a [`JeffreyIndex`].
-#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+/// What is wrong with the references or the query given to a [`JeffreyIndex`].
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum JeffreyIndexError {
     /// References with different numbers of bins.
     #[error("reference {index} has {bins} bins per band, reference 0 has {expected}")]
@@ -606,6 +606,20 @@ pub enum JeffreyIndexError {
         /// The number of references.
         count: usize,
     },
+    /// A bin that is negative, not finite, or above [`JeffreyIndex::MAX_BIN`]
+    /// (a histogram's bins are non-negative; Jeffrey divergence takes their
+    /// logarithms).
+    #[error("{} band {band} bin {bin} is {value}, outside 0..={}", match reference { Some(r) => format!("reference {r}"), None => "the query".to_string() }, JeffreyIndex::MAX_BIN)]
+    BadBin {
+        /// The reference holding it, or `None` for the query.
+        reference: Option<usize>,
+        /// Its band (0..6).
+        band: usize,
+        /// Its bin in the band.
+        bin: usize,
+        /// The offending value.
+        value: f64,
+    },
 }
 
 /// Jeffrey divergence of one image's six bands against many references, fast
@@ -617,17 +631,33 @@ pub enum JeffreyIndexError {
 ///   construction, and a single-precision copy of the bins is kept;
 /// - per query, `Σ h ln h` and `Σ h` are computed once;
 /// - per query and reference band only `Σ s ln s` remains: a screening pass
-///   computes it in single precision with a vectorisable logarithm (AVX2 and
-///   FMA when the CPU has them, chosen at run time), giving each distance to
-///   about 1e-6;
-/// - every reference whose screened distance is within a margin (1e-5 of
-///   the magnitudes involved, many times the screening error) of the smallest
-///   is recomputed exactly in double precision, and the minimum and arg-min
-///   are taken from the exact values.
+///   computes it in single precision with a cheap logarithm (a degree-5
+///   polynomial, absolute error at most [`SCREEN_LN_ERROR`]), eight bins at a
+///   time with AVX2 and FMA when the CPU has them (chosen at run time), each
+///   distance with an error bound (below);
+/// - every reference whose screened distance minus its bound is at most the
+///   smallest screened distance plus its bound (so every reference that can
+///   be the minimum) is recomputed exactly in double precision, and the
+///   minimum and arg-min are taken from the exact values (ties to the lowest
+///   index).
 ///
-/// The minima are therefore the exact Jeffrey divergences (to double
-/// rounding), the same bits with or without AVX2, identical to [`crate::dissimilarity::jeffrey_divergence`] up to
-/// rounding order.
+/// The screening bound of a band is
+/// `SCREEN_LN_ERROR · Σ s + 2 R u · (Σ |h ln h| + Σ |k ln k| + 1.7 · Σ s) + 10⁻³⁰`
+/// with `u = 2⁻²⁴`: the polynomial's error, then single-precision rounding
+/// of the inputs, of `s`, of the logarithm's evaluation, of the products and
+/// of the sums (`R` roundings of at most `u` each, 25 for 256 bins: 8 outside
+/// the sums, one per term of the longest partial sum, 16 for 256 bins, one
+/// to add the partial sums; relative to
+/// `Σ |s ln s| ≤ Σ |h ln h| + Σ |k ln k| + ln 2 · Σ s`; doubled for safety),
+/// and the bins below single precision's smallest normal. Bins must
+/// lie in `0..=`[`JeffreyIndex::MAX_BIN`] so that none overflows single
+/// precision.
+///
+/// The exact values use [`x_ln_x_sum_exact`]'s double-precision logarithm
+/// (fdlibm's algorithm, within about one unit in the last place of the
+/// correctly rounded value), in the same operations with or without AVX2, so
+/// the minima and arg-mins are the same bits on both paths and agree with
+/// [`crate::dissimilarity::jeffrey_divergence`] to rounding (about 1e-15).
 #[derive(Clone, Debug)]
 pub struct JeffreyIndex {
     bins: usize,
@@ -635,13 +665,59 @@ pub struct JeffreyIndex {
     exact: Vec<f64>,
     single: Vec<f32>,
     k_ln_k: Vec<f64>,
+    k_abs_ln_k: Vec<f64>,
     k_sum: Vec<f64>,
+    /// The screening bound's relative rounding term, `2 · R · u`.
+    rounding: f64,
     avx2: bool,
 }
 
+/// The largest absolute error of the screening logarithm's polynomial,
+/// `ln(m) ≈ f · Q(f)` with `f = m − 1` for `m` in `[√½, √2)`, evaluated in
+/// single precision with or without FMA (1.021e-5 over every single-precision
+/// `m`, a test holds it below this).
+pub const SCREEN_LN_ERROR: f64 = 1.05e-5;
+
+/// Checks that every bin lies in `0..=MAX_BIN`.
+fn check_bins(
+    values: &[f64],
+    bins: usize,
+    reference: Option<usize>,
+) -> Result<(), JeffreyIndexError> {
+    if values
+        .iter()
+        .all(|&v| (0.0..=JeffreyIndex::MAX_BIN).contains(&v))
+    {
+        return Ok(());
+    }
+    let (i, &value) = values
+        .iter()
+        .enumerate()
+        .find(|(_, v)| !(0.0..=JeffreyIndex::MAX_BIN).contains(*v))
+        .unwrap_or((0, &f64::NAN));
+    Err(JeffreyIndexError::BadBin {
+        reference,
+        band: i / bins.max(1),
+        bin: i % bins.max(1),
+        value,
+    })
+}
+
 impl JeffreyIndex {
-    /// Prepares references (all with the same bins per band).
+    /// The largest bin value the index takes (far above any normalised
+    /// histogram's 1; it keeps the single-precision screening finite).
+    pub const MAX_BIN: f64 = 1e30;
+
+    /// Prepares references (all with the same bins per band, every bin in
+    /// `0..=`[`JeffreyIndex::MAX_BIN`]).
     pub fn new(references: &[BandHistograms]) -> Result<Self, JeffreyIndexError> {
+        Self::with_simd(references, has_avx2_fma())
+    }
+
+    /// [`JeffreyIndex::new`] on the AVX2 path (only when `avx2` and the CPU
+    /// has AVX2 and FMA) or the portable one.
+    fn with_simd(references: &[BandHistograms], avx2: bool) -> Result<Self, JeffreyIndexError> {
+        let avx2 = avx2 && has_avx2_fma();
         let bins = references.first().map_or(0, BandHistograms::bins);
         let mut exact = Vec::with_capacity(references.len() * BANDS * bins);
         for (index, r) in references.iter().enumerate() {
@@ -652,23 +728,37 @@ impl JeffreyIndex {
                     expected: bins,
                 });
             }
+            check_bins(r.as_slice(), bins, Some(index))?;
             exact.extend_from_slice(r.as_slice());
         }
         let single = exact.iter().map(|&v| v as f32).collect();
-        let mut k_ln_k = Vec::with_capacity(references.len() * BANDS);
-        let mut k_sum = Vec::with_capacity(references.len() * BANDS);
+        let n = references.len() * BANDS;
+        let (mut k_ln_k, mut k_abs_ln_k, mut k_sum) = (
+            Vec::with_capacity(n),
+            Vec::with_capacity(n),
+            Vec::with_capacity(n),
+        );
         for band in exact.chunks_exact(bins.max(1)) {
-            k_ln_k.push(x_ln_x_sum(band));
+            let (sum, abs) = x_ln_x_sum_exact(band, avx2);
+            k_ln_k.push(sum);
+            k_abs_ln_k.push(abs);
             k_sum.push(band.iter().sum());
         }
+        // Roundings of at most u each: 8 outside the sums (inputs, s, the
+        // logarithm, the product), one per term of an accumulator (16 for 256
+        // bins), the tail's terms and the accumulators' sum; doubled.
+        let per_accumulator = bins / (8 * SCREEN_ACCUMULATORS);
+        let roundings = 8 + per_accumulator + bins % (8 * SCREEN_ACCUMULATORS) + 1;
         Ok(Self {
             bins,
             count: references.len(),
             exact,
             single,
             k_ln_k,
+            k_abs_ln_k,
             k_sum,
-            avx2: has_avx2_fma(),
+            rounding: 2.0 * roundings as f64 * f64::from(f32::EPSILON / 2.0),
+            avx2,
         })
     }
 
@@ -691,56 +781,59 @@ impl JeffreyIndex {
         let rb = reference * BANDS + band;
         let k = &self.exact[rb * self.bins..(rb + 1) * self.bins];
         let h = &query.exact[band * self.bins..(band + 1) * self.bins];
-        let s_ln_s: f64 = h
-            .iter()
-            .zip(k)
-            .map(|(&a, &b)| {
-                let s = a + b;
-                if s > 0.0 { s * s.ln() } else { 0.0 }
-            })
-            .sum();
+        let s_ln_s = s_ln_s_sum_exact(h, k, self.avx2);
         query.h_ln_h[band] + self.k_ln_k[rb] - s_ln_s
             + std::f64::consts::LN_2 * (query.h_sum[band] + self.k_sum[rb])
     }
 
-    /// Prepares a query's per-band terms; its bins must be the references'.
-    pub fn prepare(&self, query: &BandHistograms) -> Result<PreparedQuery, JeffreyIndexError> {
+    /// Prepares a query's per-band terms; its bins must be the references'
+    /// and lie in `0..=`[`JeffreyIndex::MAX_BIN`].
+    pub fn prepare<'q>(
+        &self,
+        query: &'q BandHistograms,
+    ) -> Result<PreparedQuery<'q>, JeffreyIndexError> {
         if query.bins() != self.bins && self.count > 0 {
             return Err(JeffreyIndexError::QueryBins {
                 bins: query.bins(),
                 expected: self.bins,
             });
         }
-        let exact = query.as_slice().to_vec();
+        let exact = query.as_slice();
+        check_bins(exact, query.bins(), None)?;
         let single = exact.iter().map(|&v| v as f32).collect();
         let mut h_ln_h = [0.0; BANDS];
+        let mut h_abs_ln_h = [0.0; BANDS];
         let mut h_sum = [0.0; BANDS];
         for (b, band) in exact.chunks_exact(self.bins.max(1)).enumerate().take(BANDS) {
-            h_ln_h[b] = x_ln_x_sum(band);
+            (h_ln_h[b], h_abs_ln_h[b]) = x_ln_x_sum_exact(band, self.avx2);
             h_sum[b] = band.iter().sum();
         }
         Ok(PreparedQuery {
             exact,
             single,
             h_ln_h,
+            h_abs_ln_h,
             h_sum,
         })
     }
 
     /// Screened (single-precision) distances of reference `reference`'s six
-    /// bands, with each one's screening margin.
+    /// bands, each with its error bound (see [`JeffreyIndex`]).
+    #[inline]
     fn screened(&self, q: &PreparedQuery, reference: usize) -> [(f64, f64); BANDS] {
         let mut out = [(0.0, 0.0); BANDS];
+        let base = reference * BANDS;
+        let k = &self.single[base * self.bins..(base + BANDS) * self.bins];
+        let mut sums = [0.0; BANDS];
+        screen_s_ln_s(&q.single, k, self.bins, self.avx2, &mut sums);
         for (b, o) in out.iter_mut().enumerate() {
-            let rb = reference * BANDS + b;
-            let k = &self.single[rb * self.bins..(rb + 1) * self.bins];
-            let h = &q.single[b * self.bins..(b + 1) * self.bins];
-            let s = s_ln_s_sum(h, k, self.avx2);
-            let d = q.h_ln_h[b] + self.k_ln_k[rb] - s
-                + std::f64::consts::LN_2 * (q.h_sum[b] + self.k_sum[rb]);
-            let scale =
-                1.0 + q.h_ln_h[b].abs() + self.k_ln_k[rb].abs() + q.h_sum[b] + self.k_sum[rb];
-            *o = (d, 1e-5 * scale);
+            let rb = base + b;
+            let s_sum = q.h_sum[b] + self.k_sum[rb];
+            let d = q.h_ln_h[b] + self.k_ln_k[rb] - sums[b] + std::f64::consts::LN_2 * s_sum;
+            let bound = SCREEN_LN_ERROR * s_sum
+                + self.rounding * (q.h_abs_ln_h[b] + self.k_abs_ln_k[rb] + 1.7 * s_sum)
+                + 1e-30;
+            *o = (d, bound);
         }
         out
     }
@@ -761,9 +854,13 @@ impl JeffreyIndex {
                 });
             }
         }
+        let mut screened = Vec::new();
         Ok(groups
             .iter()
-            .map(|refs| self.nearest_in(&q, refs).map(|(d, _)| d))
+            .map(|refs| {
+                self.nearest_in(&q, refs.iter().copied(), &mut screened)
+                    .map(|(d, _)| d)
+            })
             .collect())
     }
 
@@ -774,23 +871,31 @@ impl JeffreyIndex {
         query: &BandHistograms,
     ) -> Result<[(f64, usize); BANDS], JeffreyIndexError> {
         let q = self.prepare(query)?;
-        let all: Vec<usize> = (0..self.count).collect();
-        Ok(self.nearest_in(&q, &all))
+        let mut screened = Vec::with_capacity(self.count);
+        Ok(self.nearest_in(&q, 0..self.count, &mut screened))
     }
 
-    fn nearest_in(&self, q: &PreparedQuery, refs: &[usize]) -> [(f64, usize); BANDS] {
-        let screened: Vec<[(f64, f64); BANDS]> =
-            refs.iter().map(|&r| self.screened(q, r)).collect();
+    fn nearest_in(
+        &self,
+        q: &PreparedQuery,
+        refs: impl Iterator<Item = usize> + Clone,
+        screened: &mut Vec<[(f64, f64); BANDS]>,
+    ) -> [(f64, usize); BANDS] {
+        screened.clear();
+        // The smallest screened distance plus its bound bounds the exact minimum.
+        let mut ceiling = [f64::INFINITY; BANDS];
+        for r in refs.clone() {
+            let s = self.screened(q, r);
+            for (c, &(d, bound)) in ceiling.iter_mut().zip(&s) {
+                *c = c.min(d + bound);
+            }
+            screened.push(s);
+        }
         let mut out = [(f64::INFINITY, 0usize); BANDS];
         for (b, o) in out.iter_mut().enumerate() {
-            // The smallest screened distance plus its margin bounds the exact minimum.
-            let bound = screened
-                .iter()
-                .map(|s| s[b].0 + s[b].1)
-                .fold(f64::INFINITY, f64::min);
-            for (i, &r) in refs.iter().enumerate() {
-                let (d, margin) = screened[i][b];
-                if d - margin <= bound {
+            for (s, r) in screened.iter().zip(refs.clone()) {
+                let (d, bound) = s[b];
+                if d - bound <= ceiling[b] {
                     let e = self.exact_distance(q, r, b);
                     if e < o.0 || (e == o.0 && r < o.1) {
                         *o = (e, r);
@@ -802,20 +907,15 @@ impl JeffreyIndex {
     }
 }
 
-/// A query prepared for a [`JeffreyIndex`] ([`JeffreyIndex::prepare`]).
+/// A query prepared for a [`JeffreyIndex`] ([`JeffreyIndex::prepare`]): its
+/// bins (borrowed), their single-precision copy and per-band sums.
 #[derive(Clone, Debug)]
-pub struct PreparedQuery {
-    exact: Vec<f64>,
+pub struct PreparedQuery<'q> {
+    exact: &'q [f64],
     single: Vec<f32>,
     h_ln_h: [f64; BANDS],
+    h_abs_ln_h: [f64; BANDS],
     h_sum: [f64; BANDS],
-}
-
-/// `Σ x ln x` with `0 ln 0 = 0`.
-fn x_ln_x_sum(x: &[f64]) -> f64 {
-    x.iter()
-        .map(|&v| if v > 0.0 { v * v.ln() } else { 0.0 })
-        .sum()
 }
 
 fn has_avx2_fma() -> bool {
@@ -833,11 +933,10 @@ fn has_avx2_fma() -> bool {
 /// `x = 2^e · (1 + f)`, `1 + f` in [√½, √2), `ln x = e ln 2 + f − f²/2 +
 /// f³ P(f)` with `P` a degree-4 polynomial fitted for relative error about
 /// 3.4e-6 in `ln(1 + f)` (coefficients fitted for this crate by iteratively
-/// reweighted least squares). Enough for screening Jeffrey divergences (the
-/// error in `Σ s ln s` is at most about 3.4e-6 · 0.35 · `Σ s`); exact values
-/// are recomputed in double precision. For `x = 0` or subnormal `x` it returns
+/// reweighted least squares). For `x = 0` or subnormal `x` it returns
 /// a finite value near −88 to −104, so `x · ln_f32(x)` is 0 or nearly so,
-/// never NaN.
+/// never NaN. (The Jeffrey screening uses a cheaper degree-5 form, within
+/// [`SCREEN_LN_ERROR`].)
 #[inline(always)]
 pub fn ln_f32(x: f32) -> f32 {
     ln_f32_with::<false>(x)
@@ -875,89 +974,349 @@ fn ln_f32_with<const FMA: bool>(x: f32) -> f32 {
     madd::<FMA>(e, std::f32::consts::LN_2, r)
 }
 
+/// The screening logarithm's polynomial: `ln(1 + f) ≈ f · Q(f)` on
+/// `f` in [√½ − 1, √2 − 1), `Q` of degree 4, coefficients constant first
+/// (fitted for this crate for the least maximum absolute error, 1.02e-5).
+const SCREEN_Q: [f32; 5] = [
+    0.999_918_9,
+    -0.499_233_7,
+    0.337_344_86,
+    -0.273_496_96,
+    0.175_129_94,
+];
+
+/// The screening logarithm: `e ln 2 + f · Q(f)` ([`SCREEN_Q`]), within
+/// [`SCREEN_LN_ERROR`] of `ln x` plus single-precision rounding; finite for
+/// 0 and subnormals (see [`ln_f32`]).
+#[inline(always)]
+fn screen_ln<const FMA: bool>(x: f32) -> f32 {
+    let adj = (x.to_bits() as i32).wrapping_sub(SQRT_HALF_BITS);
+    let e = (adj >> 23) as f32;
+    let m = f32::from_bits(((adj & 0x007f_ffff) + SQRT_HALF_BITS) as u32);
+    let f = m - 1.0;
+    let q = madd::<FMA>(SCREEN_Q[4], f, SCREEN_Q[3]);
+    let q = madd::<FMA>(q, f, SCREEN_Q[2]);
+    let q = madd::<FMA>(q, f, SCREEN_Q[1]);
+    let q = madd::<FMA>(q, f, SCREEN_Q[0]);
+    madd::<FMA>(e, std::f32::consts::LN_2, f * q)
+}
+
+/// Per-lane partial sums of the screening (see [`s_ln_s_sum_generic`]).
+const SCREEN_ACCUMULATORS: usize = 2;
+
+/// `Σ s ln s` over `s = h + k` in screening precision, portable: the AVX2
+/// kernel's order (two accumulators of eight lanes, bin `i` into accumulator
+/// `(i / 8) % 2`, lane `i % 8`, for the bins in whole 16-bin chunks; the rest
+/// one by one), without fused multiply-adds.
 #[inline(always)]
 fn s_ln_s_sum_generic<const FMA: bool>(h: &[f32], k: &[f32]) -> f64 {
-    let mut acc = [0.0f32; 8];
-    let hc = h.chunks_exact(8);
-    let kc = k.chunks_exact(8);
+    let mut acc = [[0.0f32; 8]; SCREEN_ACCUMULATORS];
+    let hc = h.chunks_exact(8 * SCREEN_ACCUMULATORS);
+    let kc = k.chunks_exact(8 * SCREEN_ACCUMULATORS);
     let (hr, kr) = (hc.remainder(), kc.remainder());
     for (a, b) in hc.zip(kc) {
-        for l in 0..8 {
-            let s = a[l] + b[l];
-            acc[l] = madd::<FMA>(s, ln_f32_with::<FMA>(s), acc[l]);
+        for (j, acc) in acc.iter_mut().enumerate() {
+            for l in 0..8 {
+                let s = a[8 * j + l] + b[8 * j + l];
+                acc[l] = madd::<FMA>(s, screen_ln::<FMA>(s), acc[l]);
+            }
         }
     }
     let mut tail = 0.0f32;
     for (&a, &b) in hr.iter().zip(kr) {
         let s = a + b;
-        tail += s * ln_f32_with::<FMA>(s);
+        tail = madd::<FMA>(s, screen_ln::<FMA>(s), tail);
     }
-    acc.iter().map(|&v| f64::from(v)).sum::<f64>() + f64::from(tail)
+    let lanes: f64 = (0..8).map(|l| f64::from(acc[0][l] + acc[1][l])).sum();
+    lanes + f64::from(tail)
 }
 
-/// `Σ s ln s` over `s = h + k` with AVX2 and FMA: [`ln_f32`]'s steps on eight
-/// lanes, lane `l` summing the elements `j ≡ l (mod 8)` as the generic version.
+/// The AVX2 screening kernel: `Σ s ln s` of `bands` consecutive bands of
+/// `bins` bins, `out[b]` for band `b`; [`screen_ln`]'s steps on eight lanes,
+/// in [`s_ln_s_sum_generic`]'s order (the two accumulators added lane by lane
+/// in single precision, the lanes in double).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-fn s_ln_s_sum_avx2(h: &[f32], k: &[f32]) -> f64 {
+fn s_ln_s_bands_avx2(h: &[f32], k: &[f32], bins: usize, out: &mut [f64]) {
     use std::arch::x86_64::{
-        __m256, _mm256_add_epi32, _mm256_add_ps, _mm256_and_si256, _mm256_castps_si256,
-        _mm256_castsi256_ps, _mm256_cvtepi32_ps, _mm256_fmadd_ps, _mm256_loadu_ps, _mm256_mul_ps,
-        _mm256_set1_epi32, _mm256_set1_ps, _mm256_setzero_ps, _mm256_srai_epi32, _mm256_storeu_ps,
+        __m256, _mm_add_pd, _mm_cvtsd_f64, _mm_unpackhi_pd, _mm256_add_epi32, _mm256_add_pd,
+        _mm256_add_ps, _mm256_and_si256, _mm256_castpd256_pd128, _mm256_castps_si256,
+        _mm256_castps256_ps128, _mm256_castsi256_ps, _mm256_cvtepi32_ps, _mm256_cvtps_pd,
+        _mm256_extractf128_pd, _mm256_extractf128_ps, _mm256_fmadd_ps, _mm256_loadu_ps,
+        _mm256_mul_ps, _mm256_set1_epi32, _mm256_set1_ps, _mm256_setzero_ps, _mm256_srai_epi32,
         _mm256_sub_epi32, _mm256_sub_ps,
     };
     let c = |v: f32| _mm256_set1_ps(v);
-    let ln8 = |x: __m256| -> __m256 {
-        let adj = _mm256_sub_epi32(_mm256_castps_si256(x), _mm256_set1_epi32(SQRT_HALF_BITS));
+    let (q0, q1, q2, q3, q4) = (
+        c(SCREEN_Q[0]),
+        c(SCREEN_Q[1]),
+        c(SCREEN_Q[2]),
+        c(SCREEN_Q[3]),
+        c(SCREEN_Q[4]),
+    );
+    let (one, ln2) = (c(1.0), c(std::f32::consts::LN_2));
+    let sqrt_half = _mm256_set1_epi32(SQRT_HALF_BITS);
+    let mantissa = _mm256_set1_epi32(0x007f_ffff);
+    let s_ln_s = |s: __m256, acc: __m256| -> __m256 {
+        let adj = _mm256_sub_epi32(_mm256_castps_si256(s), sqrt_half);
         let e = _mm256_cvtepi32_ps(_mm256_srai_epi32::<23>(adj));
-        let m = _mm256_castsi256_ps(_mm256_add_epi32(
-            _mm256_and_si256(adj, _mm256_set1_epi32(0x007f_ffff)),
-            _mm256_set1_epi32(SQRT_HALF_BITS),
-        ));
-        let f = _mm256_sub_ps(m, c(1.0));
-        let z = _mm256_mul_ps(f, f);
-        let p01 = _mm256_fmadd_ps(c(LN_P[1]), f, c(LN_P[0]));
-        let p23 = _mm256_fmadd_ps(c(LN_P[3]), f, c(LN_P[2]));
-        let p24 = _mm256_fmadd_ps(c(LN_P[4]), z, p23);
-        let p = _mm256_fmadd_ps(p24, z, p01);
-        let r = _mm256_fmadd_ps(_mm256_mul_ps(z, f), p, _mm256_fmadd_ps(c(-0.5), z, f));
-        _mm256_fmadd_ps(e, c(std::f32::consts::LN_2), r)
+        let m = _mm256_castsi256_ps(_mm256_add_epi32(_mm256_and_si256(adj, mantissa), sqrt_half));
+        let f = _mm256_sub_ps(m, one);
+        let q = _mm256_fmadd_ps(q4, f, q3);
+        let q = _mm256_fmadd_ps(q, f, q2);
+        let q = _mm256_fmadd_ps(q, f, q1);
+        let q = _mm256_fmadd_ps(q, f, q0);
+        let ln = _mm256_fmadd_ps(e, ln2, _mm256_mul_ps(f, q));
+        _mm256_fmadd_ps(s, ln, acc)
     };
-    let n = h.len().min(k.len());
-    let chunks = n / 8;
-    let mut acc = _mm256_setzero_ps();
-    for i in 0..chunks {
-        // SAFETY: 8 · i + 8 ≤ n ≤ the lengths of both slices.
-        let (a, b) = unsafe {
-            (
-                _mm256_loadu_ps(h.as_ptr().add(8 * i)),
-                _mm256_loadu_ps(k.as_ptr().add(8 * i)),
-            )
-        };
-        let s = _mm256_add_ps(a, b);
-        acc = _mm256_fmadd_ps(s, ln8(s), acc);
+    let n = bins
+        .min(h.len() / out.len().max(1))
+        .min(k.len() / out.len().max(1));
+    let chunks = n / 16;
+    for (band, o) in out.iter_mut().enumerate() {
+        let (hb, kb) = (
+            &h[band * bins..band * bins + n],
+            &k[band * bins..band * bins + n],
+        );
+        let (mut a0, mut a1) = (_mm256_setzero_ps(), _mm256_setzero_ps());
+        for i in 0..chunks {
+            // SAFETY: 16 · i + 16 ≤ n, the length of both band slices.
+            let (x0, y0, x1, y1) = unsafe {
+                (
+                    _mm256_loadu_ps(hb.as_ptr().add(16 * i)),
+                    _mm256_loadu_ps(kb.as_ptr().add(16 * i)),
+                    _mm256_loadu_ps(hb.as_ptr().add(16 * i + 8)),
+                    _mm256_loadu_ps(kb.as_ptr().add(16 * i + 8)),
+                )
+            };
+            a0 = s_ln_s(_mm256_add_ps(x0, y0), a0);
+            a1 = s_ln_s(_mm256_add_ps(x1, y1), a1);
+        }
+        let a = _mm256_add_ps(a0, a1);
+        let wide = _mm256_add_pd(
+            _mm256_cvtps_pd(_mm256_castps256_ps128(a)),
+            _mm256_cvtps_pd(_mm256_extractf128_ps::<1>(a)),
+        );
+        let half = _mm_add_pd(
+            _mm256_castpd256_pd128(wide),
+            _mm256_extractf128_pd::<1>(wide),
+        );
+        let lanes = _mm_cvtsd_f64(_mm_add_pd(half, _mm_unpackhi_pd(half, half)));
+        let mut tail = 0.0f32;
+        for (&x, &y) in hb[16 * chunks..].iter().zip(&kb[16 * chunks..]) {
+            let s = x + y;
+            tail = s.mul_add(screen_ln::<true>(s), tail);
+        }
+        *o = lanes + f64::from(tail);
     }
-    let mut lanes = [0.0f32; 8];
-    // SAFETY: `lanes` holds eight f32.
-    unsafe { _mm256_storeu_ps(lanes.as_mut_ptr(), acc) };
-    let mut tail = 0.0f32;
-    for (&a, &b) in h[8 * chunks..n].iter().zip(&k[8 * chunks..n]) {
-        let s = a + b;
-        tail += s * ln_f32(s);
-    }
-    lanes.iter().map(|&v| f64::from(v)).sum::<f64>() + f64::from(tail)
 }
 
+/// `Σ s ln s` over `s = h + k` in screening precision, with AVX2 and FMA
+/// when `avx2` (the caller checked the CPU has them).
 #[inline]
 fn s_ln_s_sum(h: &[f32], k: &[f32], avx2: bool) -> f64 {
     #[cfg(target_arch = "x86_64")]
     if avx2 {
+        let mut out = [0.0];
+        let n = h.len().min(k.len());
         // SAFETY: `avx2` is true only when the CPU reports AVX2 and FMA
         // (`has_avx2_fma`).
-        return unsafe { s_ln_s_sum_avx2(h, k) };
+        unsafe { s_ln_s_bands_avx2(&h[..n], &k[..n], n, &mut out) };
+        return out[0];
     }
     let _ = avx2;
     s_ln_s_sum_generic::<false>(h, k)
+}
+
+/// The screened `Σ s ln s` of six bands of `bins` bins: `out[b]` for the
+/// query's band `b` (`h`) against a reference's (`k`).
+#[inline]
+fn screen_s_ln_s(h: &[f32], k: &[f32], bins: usize, avx2: bool, out: &mut [f64; BANDS]) {
+    #[cfg(target_arch = "x86_64")]
+    if avx2 {
+        // SAFETY: `avx2` is true only when the CPU reports AVX2 and FMA.
+        unsafe { s_ln_s_bands_avx2(h, k, bins, out) };
+        return;
+    }
+    for (b, o) in out.iter_mut().enumerate() {
+        let r = b * bins..(b + 1) * bins;
+        *o = s_ln_s_sum(&h[r.clone()], &k[r], avx2);
+    }
+}
+
+/// fdlibm's `__ieee754_log` coefficients (`Lg1` … `Lg7`) and `ln 2` split in
+/// a high part with trailing zeros and the rest.
+const LG: [f64; 7] = [
+    f64::from_bits(0x3fe5_5555_5555_5593),
+    f64::from_bits(0x3fd9_9999_9997_fa04),
+    f64::from_bits(0x3fd2_4924_9422_9359),
+    f64::from_bits(0x3fcc_71c5_1d8e_78af),
+    f64::from_bits(0x3fc7_4664_96cb_03de),
+    f64::from_bits(0x3fc3_9a09_d078_c69f),
+    f64::from_bits(0x3fc2_f112_df3e_5244),
+];
+const LN2_HI: f64 = f64::from_bits(0x3fe6_2e42_fee0_0000);
+const LN2_LO: f64 = f64::from_bits(0x3dea_39ef_3579_3c76);
+/// The bits of √½ in double precision.
+const SQRT_HALF_BITS_F64: i64 = 0x3fe6_a09e_667f_3bcd;
+
+/// `x ln x` in double precision for `x ≥ 0` by fdlibm's logarithm (range
+/// reduction to `m = 1 + f` in [√½, √2), `s = f / (2 + f)`, a degree-14
+/// even polynomial in `s`), without its special cases: 0 gives 0 (the
+/// logarithm of 0's bits is finite), subnormals give a value within 1e-305 of
+/// `x ln x`. Only `+`, `−`, `×`, `÷`, so [`ln_terms_avx2`] gives the same
+/// bits. Within about one unit in the last place of the exact logarithm.
+#[inline(always)]
+fn x_ln_x(x: f64) -> f64 {
+    let adj = (x.to_bits() as i64).wrapping_sub(SQRT_HALF_BITS_F64);
+    let k = f64::from((adj >> 52) as i32);
+    let m = f64::from_bits(((adj & 0x000f_ffff_ffff_ffff) + SQRT_HALF_BITS_F64) as u64);
+    let f = m - 1.0;
+    let s = f / (2.0 + f);
+    let z = s * s;
+    let w = z * z;
+    let t1 = w * (LG[1] + w * (LG[3] + w * LG[5]));
+    let t2 = z * (LG[0] + w * (LG[2] + w * (LG[4] + w * LG[6])));
+    let r = t2 + t1;
+    let hfsq = 0.5 * f * f;
+    let ln = k * LN2_HI - ((hfsq - (s * (hfsq + r) + k * LN2_LO)) - f);
+    x * ln
+}
+
+/// [`x_ln_x`] on four lanes with AVX2 (the same operations in the same order).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline]
+fn x_ln_x_avx2(x: std::arch::x86_64::__m256d) -> std::arch::x86_64::__m256d {
+    use std::arch::x86_64::{
+        _mm_castps_si128, _mm256_add_epi64, _mm256_add_pd, _mm256_and_si256, _mm256_castpd_si256,
+        _mm256_castps256_ps128, _mm256_castsi256_pd, _mm256_castsi256_ps, _mm256_cvtepi32_pd,
+        _mm256_div_pd, _mm256_mul_pd, _mm256_permutevar8x32_ps, _mm256_set1_epi64x, _mm256_set1_pd,
+        _mm256_setr_epi32, _mm256_srai_epi32, _mm256_sub_epi64, _mm256_sub_pd,
+    };
+    let c = _mm256_set1_pd;
+    let adj = _mm256_sub_epi64(
+        _mm256_castpd_si256(x),
+        _mm256_set1_epi64x(SQRT_HALF_BITS_F64),
+    );
+    // k = adj >> 52: the high 32 bits of each lane, shifted by 20.
+    let high = _mm256_permutevar8x32_ps(
+        _mm256_castsi256_ps(_mm256_srai_epi32::<20>(adj)),
+        _mm256_setr_epi32(1, 3, 5, 7, 1, 3, 5, 7),
+    );
+    let k = _mm256_cvtepi32_pd(_mm_castps_si128(_mm256_castps256_ps128(high)));
+    let m = _mm256_castsi256_pd(_mm256_add_epi64(
+        _mm256_and_si256(adj, _mm256_set1_epi64x(0x000f_ffff_ffff_ffff)),
+        _mm256_set1_epi64x(SQRT_HALF_BITS_F64),
+    ));
+    let (add, sub, mul) = (_mm256_add_pd, _mm256_sub_pd, _mm256_mul_pd);
+    let f = sub(m, c(1.0));
+    let s = _mm256_div_pd(f, add(c(2.0), f));
+    let z = mul(s, s);
+    let w = mul(z, z);
+    let t1 = mul(w, add(c(LG[1]), mul(w, add(c(LG[3]), mul(w, c(LG[5]))))));
+    let t2 = mul(
+        z,
+        add(
+            c(LG[0]),
+            mul(w, add(c(LG[2]), mul(w, add(c(LG[4]), mul(w, c(LG[6])))))),
+        ),
+    );
+    let r = add(t2, t1);
+    let hfsq = mul(mul(c(0.5), f), f);
+    let ln = sub(
+        mul(k, c(LN2_HI)),
+        sub(sub(hfsq, add(mul(s, add(hfsq, r)), mul(k, c(LN2_LO)))), f),
+    );
+    mul(x, ln)
+}
+
+/// `(Σ t(i), Σ |t(i)|)` of `t(i) = x_i ln x_i` for `x_i = a_i + b_i` (or
+/// `a_i` alone when `b` is `None`): four interleaved partial sums (bin `i`
+/// into sum `i % 4`), added as `(p0 + p1) + (p2 + p3)`, on both paths.
+#[inline(always)]
+fn ln_terms_scalar(a: &[f64], b: Option<&[f64]>) -> (f64, f64) {
+    let mut p = [0.0f64; 4];
+    let mut q = [0.0f64; 4];
+    for (i, &x) in a.iter().enumerate() {
+        let x = match b {
+            Some(b) => x + b[i],
+            None => x,
+        };
+        let t = x_ln_x(x);
+        p[i % 4] += t;
+        q[i % 4] += t.abs();
+    }
+    ((p[0] + p[1]) + (p[2] + p[3]), (q[0] + q[1]) + (q[2] + q[3]))
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn ln_terms_avx2(a: &[f64], b: Option<&[f64]>) -> (f64, f64) {
+    use std::arch::x86_64::{
+        _mm256_add_pd, _mm256_andnot_pd, _mm256_loadu_pd, _mm256_set1_pd, _mm256_setzero_pd,
+        _mm256_storeu_pd,
+    };
+    let n = a.len();
+    let chunks = n / 4;
+    let mut acc = _mm256_setzero_pd();
+    let mut abs = _mm256_setzero_pd();
+    for i in 0..chunks {
+        // SAFETY: 4i + 4 ≤ n, and `b` (when given) is as long as `a`.
+        let x = unsafe {
+            let x = _mm256_loadu_pd(a.as_ptr().add(4 * i));
+            match b {
+                Some(b) => _mm256_add_pd(x, _mm256_loadu_pd(b.as_ptr().add(4 * i))),
+                None => x,
+            }
+        };
+        let t = x_ln_x_avx2(x);
+        acc = _mm256_add_pd(acc, t);
+        abs = _mm256_add_pd(abs, _mm256_andnot_pd(_mm256_set1_pd(-0.0), t));
+    }
+    let mut p = [0.0f64; 4];
+    let mut q = [0.0f64; 4];
+    // SAFETY: `p` and `q` hold four f64 each.
+    unsafe {
+        _mm256_storeu_pd(p.as_mut_ptr(), acc);
+        _mm256_storeu_pd(q.as_mut_ptr(), abs);
+    }
+    for i in 4 * chunks..n {
+        let x = match b {
+            Some(b) => a[i] + b[i],
+            None => a[i],
+        };
+        let t = x_ln_x(x);
+        p[i % 4] += t;
+        q[i % 4] += t.abs();
+    }
+    ((p[0] + p[1]) + (p[2] + p[3]), (q[0] + q[1]) + (q[2] + q[3]))
+}
+
+/// `(Σ x ln x, Σ |x ln x|)` exactly in double precision (`0 ln 0 = 0`), with
+/// AVX2 when `avx2` (the caller checked the CPU has it): the same bits either
+/// way.
+fn x_ln_x_sum_exact(x: &[f64], avx2: bool) -> (f64, f64) {
+    #[cfg(target_arch = "x86_64")]
+    if avx2 {
+        // SAFETY: `avx2` is true only when the CPU reports AVX2.
+        return unsafe { ln_terms_avx2(x, None) };
+    }
+    let _ = avx2;
+    ln_terms_scalar(x, None)
+}
+
+/// `Σ s ln s` over `s = h + k` exactly in double precision, as
+/// [`x_ln_x_sum_exact`]. `h` and `k` have the same length.
+fn s_ln_s_sum_exact(h: &[f64], k: &[f64], avx2: bool) -> f64 {
+    let k = &k[..h.len()];
+    #[cfg(target_arch = "x86_64")]
+    if avx2 {
+        // SAFETY: `avx2` is true only when the CPU reports AVX2.
+        return unsafe { ln_terms_avx2(h, Some(k)).0 };
+    }
+    let _ = avx2;
+    ln_terms_scalar(h, Some(k)).0
 }
 
 #[cfg(test)]
@@ -1107,6 +1466,130 @@ mod tests {
                 BandHistograms::from_values(bins, v).expect("sizes")
             })
             .collect()
+    }
+
+    #[test]
+    fn screening_logarithm_is_within_its_bound_on_every_mantissa() {
+        // Every single-precision m in [√½, √2): |f·Q(f) − ln m| ≤ SCREEN_LN_ERROR,
+        // without FMA, with FMA (software) on a sample, and on the AVX2 kernel's
+        // path through `s_ln_s_sum` (one bin, so the sum is the term).
+        let lo = SQRT_HALF_BITS as u32;
+        let hi = std::f32::consts::SQRT_2.to_bits();
+        let mut worst = 0.0f64;
+        for bits in lo..hi {
+            let m = f32::from_bits(bits);
+            let want = f64::from(m).ln();
+            worst = worst.max((f64::from(screen_ln::<false>(m)) - want).abs());
+            if bits % 97 == 0 {
+                let fused = f64::from(screen_ln::<true>(m));
+                assert!((fused - want).abs() <= SCREEN_LN_ERROR, "fused ln {m}");
+            }
+        }
+        assert!(worst <= SCREEN_LN_ERROR, "worst {worst}");
+        assert!(worst > 0.9e-5, "the bound is not loose: worst {worst}");
+        if has_avx2_fma() {
+            for bits in (lo..hi).step_by(89) {
+                let m = f32::from_bits(bits);
+                // s = m + 0: the kernel's Σ s ln s of one bin is m ln m to the bound.
+                let got = s_ln_s_sum(&[m; 16], &[0.0; 16], true) / 16.0;
+                let want = f64::from(m) * f64::from(m).ln();
+                assert!((got - want).abs() <= SCREEN_LN_ERROR * 1.5, "AVX2 {m}");
+            }
+        }
+    }
+
+    #[test]
+    fn exact_logarithm_is_within_an_ulp_or_two_and_the_same_on_both_paths() {
+        // x ln x by the fdlibm port against libm's ln, over many magnitudes.
+        let mut x = 1e-300f64;
+        let mut worst = 0.0f64;
+        while x < 1e300 {
+            let want = x.ln();
+            let got = x_ln_x(x) / x;
+            let ulp = f64::EPSILON * want.abs().max(f64::MIN_POSITIVE);
+            worst = worst.max((got - want).abs() / ulp);
+            x *= 1.000_37;
+        }
+        assert!(worst <= 2.0, "worst {worst} ulp");
+        assert_eq!(x_ln_x(0.0), 0.0);
+        assert_eq!(x_ln_x(1.0), 0.0);
+        // ln 2 exactly as the high + low parts give it.
+        assert!((x_ln_x(2.0) - 2.0 * std::f64::consts::LN_2).abs() < 1e-16);
+        let data = lcg_histograms(17, 3, 101);
+        let (a, b) = (data[0].as_slice(), data[1].as_slice());
+        let scalar = (ln_terms_scalar(a, None), ln_terms_scalar(a, Some(b)));
+        if has_avx2_fma() {
+            // SAFETY: AVX2 was just detected.
+            let simd = unsafe { (ln_terms_avx2(a, None), ln_terms_avx2(a, Some(b))) };
+            assert_eq!(scalar.0.0.to_bits(), simd.0.0.to_bits());
+            assert_eq!(scalar.0.1.to_bits(), simd.0.1.to_bits());
+            assert_eq!(scalar.1.0.to_bits(), simd.1.0.to_bits());
+        }
+        // Against libm's sum, to rounding.
+        let libm: f64 = a
+            .iter()
+            .map(|&v| if v > 0.0 { v * v.ln() } else { 0.0 })
+            .sum();
+        assert!((scalar.0.0 - libm).abs() < 1e-14);
+    }
+
+    #[test]
+    fn both_paths_give_the_same_minima_bits_and_candidates_cover_the_minimum() {
+        let refs = lcg_histograms(31, 80, 256);
+        let queries = lcg_histograms(32, 3, 256);
+        let portable = JeffreyIndex::with_simd(&refs, false).expect("valid");
+        let fast = JeffreyIndex::with_simd(&refs, true).expect("valid");
+        for q in &queries {
+            let a = portable.nearest_per_band(q).expect("valid");
+            let b = fast.nearest_per_band(q).expect("valid");
+            for band in 0..BANDS {
+                assert_eq!(a[band].0.to_bits(), b[band].0.to_bits());
+                assert_eq!(a[band].1, b[band].1);
+            }
+            // The screened distance is within its bound of the exact one, for
+            // every reference and band, on both paths.
+            for index in [&portable, &fast] {
+                let p = index.prepare(q).expect("valid");
+                for r in 0..refs.len() {
+                    let s = index.screened(&p, r);
+                    for (band, &(d, bound)) in s.iter().enumerate() {
+                        let exact = index.exact_distance(&p, r, band);
+                        assert!((d - exact).abs() <= bound, "r {r} band {band}");
+                        assert!(bound < 1e-4, "bound {bound}");
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn bad_bins_are_an_error() {
+        let mut values = vec![0.0; BANDS * 4];
+        values[9] = -0.5;
+        let bad = BandHistograms::from_values(4, values).expect("sizes");
+        let good = lcg_histograms(1, 1, 4);
+        assert_eq!(
+            JeffreyIndex::new(&[good[0].clone(), bad.clone()]).map(|_| ()),
+            Err(JeffreyIndexError::BadBin {
+                reference: Some(1),
+                band: 2,
+                bin: 1,
+                value: -0.5
+            })
+        );
+        let index = JeffreyIndex::new(&good).expect("valid");
+        let mut values = good[0].as_slice().to_vec();
+        values[3] = f64::INFINITY;
+        let inf = BandHistograms::from_values(4, values).expect("sizes");
+        assert_eq!(
+            index.nearest_per_band(&inf).map(|_| ()),
+            Err(JeffreyIndexError::BadBin {
+                reference: None,
+                band: 0,
+                bin: 3,
+                value: f64::INFINITY
+            })
+        );
     }
 
     #[test]

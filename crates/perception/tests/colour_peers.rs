@@ -183,3 +183,28 @@ fn jeffrey_with_epsilon(h: &[f64], k: &[f64]) -> f64 {
         })
         .sum()
 }
+
+#[test]
+fn fast_jeffrey_arg_min_equals_the_exact_arg_min_over_all_peer_references() {
+    // The screened index against brute force with the double-precision
+    // `jeffrey_divergence` on jeffrey_match.py's data, N = 1000: the same arg-min
+    // (no exact ties here) and the same minimum to rounding, every band.
+    let (query, all) = jeffrey_match_data(1000);
+    let index = JeffreyIndex::new(&all).expect("same bins");
+    let got = index.nearest_per_band(&query).expect("same bins");
+    for (b, &(d, arg)) in got.iter().enumerate() {
+        let brute: Vec<f64> = all
+            .iter()
+            .map(|r| jeffrey_divergence(query.band(b), r.band(b)))
+            .collect();
+        let best = (0..all.len())
+            .min_by(|&i, &j| brute[i].total_cmp(&brute[j]))
+            .expect("references");
+        assert_eq!(arg, best, "band {b}");
+        assert!(
+            (d - brute[best]).abs() < 1e-13,
+            "band {b}: {d} vs {}",
+            brute[best]
+        );
+    }
+}
