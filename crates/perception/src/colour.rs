@@ -427,14 +427,35 @@ const DEINTERLEAVE: [[[i8; 16]; 3]; 3] = {
 #[target_feature(enable = "avx2")]
 #[inline]
 pub(crate) fn hls_block16_avx2(p: &[[u8; 3]; 16], out: &mut BandBlock) {
+    hls_block16_avx2_between(p, out, |_| ());
+}
+
+/// [`hls_block16_avx2`], calling `between(0)` … `between(5)` at six points
+/// of the computation, in order. The histogram counts the previous block's
+/// values there (in `asm!` blocks), so that the instruction stream alternates
+/// between the conversion (vector work, latency-bound) and the counting (one
+/// store per value): each step's live values pass through an empty `asm!`
+/// before and after `between`, which the compiler may not move across the
+/// counting's `asm!`, so it cannot regroup them. Grouped, the two would take
+/// turns on this kind of CPU (a queue full of one stalls the other) instead
+/// of overlapping.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline]
+pub(crate) fn hls_block16_avx2_between(
+    p: &[[u8; 3]; 16],
+    out: &mut BandBlock,
+    mut between: impl FnMut(usize),
+) {
     use std::arch::x86_64::{
         __m128i, __m256, _mm_adds_epu8, _mm_and_si128, _mm_andnot_si128, _mm_avg_epu8,
         _mm_blendv_epi8, _mm_cmpeq_epi8, _mm_loadu_si128, _mm_max_epu8, _mm_min_epu8, _mm_or_si128,
         _mm_set1_epi8, _mm_shuffle_epi8, _mm_srli_si128, _mm_storeu_si128, _mm_sub_epi8,
-        _mm_xor_si128, _mm256_add_ps, _mm256_castsi256_si128, _mm256_cvtepi16_epi32,
-        _mm256_cvtepi32_ps, _mm256_cvtepu8_epi16, _mm256_cvtepu8_epi32, _mm256_cvtps_epi32,
-        _mm256_extracti128_si256, _mm256_mul_ps, _mm256_packs_epi32, _mm256_packus_epi16,
-        _mm256_rcp_ps, _mm256_set1_ps, _mm256_storeu_si256, _mm256_sub_epi16,
+        _mm_xor_si128, _mm256_add_ps, _mm256_castps_si256, _mm256_castsi256_ps,
+        _mm256_castsi256_si128, _mm256_cvtepi16_epi32, _mm256_cvtepi32_ps, _mm256_cvtepu8_epi16,
+        _mm256_cvtepu8_epi32, _mm256_cvtps_epi32, _mm256_extracti128_si256, _mm256_mul_ps,
+        _mm256_packs_epi32, _mm256_packus_epi16, _mm256_rcp_ps, _mm256_set1_ps,
+        _mm256_storeu_si256, _mm256_sub_epi16,
     };
     let bytes = p.as_ptr().cast::<__m128i>();
     // SAFETY: `p` is 48 contiguous bytes: three unaligned 16-byte loads.
@@ -460,10 +481,13 @@ pub(crate) fn hls_block16_avx2(p: &[[u8; 3]; 16], out: &mut BandBlock) {
             _mm_shuffle_epi8(v2, mask(c, 2)),
         )
     };
-    let (r, g, b) = (gather(0), gather(1), gather(2));
+    let (mut r, mut g, mut b) = (gather(0), gather(1), gather(2));
     let ones = _mm_set1_epi8(-1);
-    let max = _mm_max_epu8(_mm_max_epu8(r, g), b);
-    let min = _mm_min_epu8(_mm_min_epu8(r, g), b);
+    let mut max = _mm_max_epu8(_mm_max_epu8(r, g), b);
+    let mut min = _mm_min_epu8(_mm_min_epu8(r, g), b);
+    pin_xmm(&mut [&mut r, &mut g, &mut b, &mut max, &mut min]);
+    between(0);
+    pin_xmm(&mut [&mut r, &mut g, &mut b, &mut max, &mut min]);
     let d = _mm_sub_epi8(max, min);
     let den = _mm_min_epu8(
         _mm_adds_epu8(max, min),
@@ -498,6 +522,10 @@ pub(crate) fn hls_block16_avx2(p: &[[u8; 3]; 16], out: &mut BandBlock) {
         _mm_storeu_si128(dst.add(8).cast(), g);
         _mm_storeu_si128(dst.add(10).cast(), b);
     }
+    let (mut d, mut den, mut a, mut c, mut o2) = (d, den, a, c, o2);
+    pin_xmm(&mut [&mut d, &mut den, &mut a, &mut c, &mut o2]);
+    between(1);
+    pin_xmm(&mut [&mut d, &mut den, &mut a, &mut c, &mut o2]);
     let y = _mm256_sub_epi16(_mm256_cvtepu8_epi16(a), _mm256_cvtepu8_epi16(c));
     // Bytes to eight f32 lanes: pixels 0..8, then 8..16.
     let f8 = |v: __m128i| -> (__m256, __m256) {
@@ -506,11 +534,17 @@ pub(crate) fn hls_block16_avx2(p: &[[u8; 3]; 16], out: &mut BandBlock) {
             _mm256_cvtepi32_ps(_mm256_cvtepu8_epi32(_mm_srli_si128::<8>(v))),
         )
     };
-    let (d0, d1) = f8(d);
-    let (n0, n1) = f8(den);
-    let (o0, o1) = f8(o2);
-    let y0 = _mm256_cvtepi32_ps(_mm256_cvtepi16_epi32(_mm256_castsi256_si128(y)));
-    let y1 = _mm256_cvtepi32_ps(_mm256_cvtepi16_epi32(_mm256_extracti128_si256::<1>(y)));
+    let (mut d0, mut d1) = f8(d);
+    let (mut n0, mut n1) = f8(den);
+    let (mut o0, mut o1) = f8(o2);
+    let mut y0 = _mm256_cvtepi32_ps(_mm256_cvtepi16_epi32(_mm256_castsi256_si128(y)));
+    let mut y1 = _mm256_cvtepi32_ps(_mm256_cvtepi16_epi32(_mm256_extracti128_si256::<1>(y)));
+    let mut all = [
+        &mut d0, &mut d1, &mut n0, &mut n1, &mut o0, &mut o1, &mut y0, &mut y1,
+    ];
+    pin_ymm(&mut all);
+    between(2);
+    pin_ymm(&mut all);
     let k = _mm256_set1_ps(HUE_SCALE_FULL);
     let sixty = _mm256_set1_ps(60.0);
     let two = _mm256_set1_ps(2.0);
@@ -526,11 +560,70 @@ pub(crate) fn hls_block16_avx2(p: &[[u8; 3]; 16], out: &mut BandBlock) {
             k,
         ))
     };
-    let s16 = _mm256_packs_epi32(s_of(d0, n0), s_of(d1, n1));
-    let h16 = _mm256_packs_epi32(h_of(d0, y0, o0), h_of(d1, y1, o1));
-    let hs = _mm256_packus_epi16(h16, s16);
+    let mut s16 = _mm256_castsi256_ps(_mm256_packs_epi32(s_of(d0, n0), s_of(d1, n1)));
+    let mut rest = [
+        &mut s16, &mut d0, &mut d1, &mut o0, &mut o1, &mut y0, &mut y1,
+    ];
+    pin_ymm(&mut rest);
+    between(3);
+    pin_ymm(&mut rest);
+    let mut h16 = _mm256_castsi256_ps(_mm256_packs_epi32(h_of(d0, y0, o0), h_of(d1, y1, o1)));
+    pin_ymm(&mut [&mut h16, &mut s16]);
+    between(4);
+    pin_ymm(&mut [&mut h16, &mut s16]);
+    let hs = _mm256_packus_epi16(_mm256_castps_si256(h16), _mm256_castps_si256(s16));
     // SAFETY: see above (words 0..4).
     unsafe { _mm256_storeu_si256(dst.cast(), hs) };
+    between(5);
+}
+
+/// Makes vectors opaque to the compiler at this point: an empty `asm!` that
+/// takes and gives them back (no instruction).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline]
+fn pin_xmm(v: &mut [&mut std::arch::x86_64::__m128i; 5]) {
+    let [a, b, c, d, e] = v;
+    // SAFETY: an empty template: nothing runs.
+    unsafe {
+        std::arch::asm!(
+            "/* {0} {1} {2} {3} {4} */",
+            inout(xmm_reg) * *a,
+            inout(xmm_reg) * *b,
+            inout(xmm_reg) * *c,
+            inout(xmm_reg) * *d,
+            inout(xmm_reg) * *e,
+            options(nomem, nostack, preserves_flags)
+        )
+    };
+}
+
+/// [`pin_xmm`] for up to eight 256-bit vectors.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline]
+fn pin_ymm<const N: usize>(v: &mut [&mut std::arch::x86_64::__m256; N]) {
+    for pair in v.chunks_mut(4) {
+        let mut four = [std::arch::x86_64::_mm256_setzero_ps(); 4];
+        for (f, p) in four.iter_mut().zip(pair.iter()) {
+            *f = **p;
+        }
+        let [a, b, c, d] = &mut four;
+        // SAFETY: an empty template: nothing runs.
+        unsafe {
+            std::arch::asm!(
+                "/* {0} {1} {2} {3} */",
+                inout(ymm_reg) * a,
+                inout(ymm_reg) * b,
+                inout(ymm_reg) * c,
+                inout(ymm_reg) * d,
+                options(nomem, nostack, preserves_flags)
+            )
+        };
+        for (f, p) in four.iter().zip(pair.iter_mut()) {
+            **p = *f;
+        }
+    }
 }
 
 /// A converter from RGB to 8-bit HLS (as [`rgb_to_hls_full_u8`]) with its

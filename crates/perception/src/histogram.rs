@@ -331,6 +331,86 @@ fn normalise_block(
     }
 }
 
+/// Counts words `2 · part` and `2 · part + 1` of a block (`part` in 0..6) into
+/// the sets at `base` (a [`SubCounts`]'s counters), in `asm!`: per pair of
+/// bytes, `movzx` of the low and the high byte of the word's register, one
+/// `inc` to memory each, one shift; byte `k` to set `k % 4`, as
+/// [`SubCounts::add`]. Written in `asm!` so that the compiler keeps it where
+/// [`colour::hls_block16_avx2_between`] calls it.
+///
+/// # Safety
+/// `base` must point to a [`SubCounts`]'s `SETS * SET_STRIDE` counters; every
+/// address written is `base + set · SET_STRIDE + band · BAND_STRIDE + v` with
+/// `v ≤ 255`, inside them.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+unsafe fn count_words_asm(base: *mut u32, block: &colour::BandBlock, part: usize) {
+    macro_rules! word {
+        ($w:expr, $band:expr) => {
+            // SAFETY: see the function's contract; the offsets are constants
+            // below `SETS * SET_STRIDE - 255`.
+            unsafe {
+                std::arch::asm!(
+                    "movzx {t:e}, {w:l}",
+                    "inc dword ptr [{c} + {t}*4 + {o0}]",
+                    "movzx {t:e}, {w:h}",
+                    "inc dword ptr [{c} + {t}*4 + {o1}]",
+                    "shr {w}, 16",
+                    "movzx {t:e}, {w:l}",
+                    "inc dword ptr [{c} + {t}*4 + {o2}]",
+                    "movzx {t:e}, {w:h}",
+                    "inc dword ptr [{c} + {t}*4 + {o3}]",
+                    "shr {w}, 16",
+                    "movzx {t:e}, {w:l}",
+                    "inc dword ptr [{c} + {t}*4 + {o0}]",
+                    "movzx {t:e}, {w:h}",
+                    "inc dword ptr [{c} + {t}*4 + {o1}]",
+                    "shr {w}, 16",
+                    "movzx {t:e}, {w:l}",
+                    "inc dword ptr [{c} + {t}*4 + {o2}]",
+                    "movzx {t:e}, {w:h}",
+                    "inc dword ptr [{c} + {t}*4 + {o3}]",
+                    w = inout(reg_abcd) $w => _,
+                    t = out(reg_abcd) _,
+                    c = in(reg) base,
+                    o0 = const 4 * ($band * BAND_STRIDE),
+                    o1 = const 4 * (SET_STRIDE + $band * BAND_STRIDE),
+                    o2 = const 4 * (2 * SET_STRIDE + $band * BAND_STRIDE),
+                    o3 = const 4 * (3 * SET_STRIDE + $band * BAND_STRIDE),
+                    options(nostack)
+                )
+            }
+        };
+    }
+    const B: [usize; 12] = colour::BLOCK_WORD_BAND;
+    match part {
+        0 => {
+            word!(block[0], B[0]);
+            word!(block[1], B[1]);
+        }
+        1 => {
+            word!(block[2], B[2]);
+            word!(block[3], B[3]);
+        }
+        2 => {
+            word!(block[4], B[4]);
+            word!(block[5], B[5]);
+        }
+        3 => {
+            word!(block[6], B[6]);
+            word!(block[7], B[7]);
+        }
+        4 => {
+            word!(block[8], B[8]);
+            word!(block[9], B[9]);
+        }
+        _ => {
+            word!(block[10], B[10]);
+            word!(block[11], B[11]);
+        }
+    }
+}
+
 /// The counting loop, software-pipelined: block `i + 1`'s band values are
 /// computed before block `i`'s are counted, so the conversion's latency hides
 /// behind the counting (which is bound by one store per value).
@@ -360,6 +440,21 @@ fn counts_blocks<const NORMALISED: bool, const AVX2: bool>(pixels: &[[u8; 3]]) -
     if let Some(first) = blocks.next() {
         let mut current = convert(first);
         for px in blocks {
+            #[cfg(target_arch = "x86_64")]
+            if AVX2 && !NORMALISED {
+                let px: &[[u8; 3]; 16] = px.try_into().unwrap_or(&[[0; 3]; 16]);
+                let mut next = [0u64; 12];
+                let base = sets.c.as_mut_ptr();
+                // SAFETY: this instantiation runs only on CPUs with AVX2; the
+                // counting writes only inside `sets.c` (see `count_words_asm`).
+                unsafe {
+                    colour::hls_block16_avx2_between(px, &mut next, |part| {
+                        count_words_asm(base, &current, part)
+                    })
+                };
+                current = next;
+                continue;
+            }
             let next = convert(px);
             sets.add(&current);
             current = next;
