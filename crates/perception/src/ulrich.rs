@@ -1183,11 +1183,17 @@ fn x_ln_x(x: f64) -> f64 {
     x * ln
 }
 
-/// [`x_ln_x`] on four lanes with AVX2 (the same operations in the same order).
+/// [`x_ln_x`] on `N` vectors of four lanes with AVX2 (the same operations in
+/// the same order), step by step across the vectors, so that their
+/// independent chains are interleaved in the instruction stream (one chain is
+/// long, about 75 cycles, and a CPU with a small floating-point scheduler
+/// would otherwise run the vectors one after the other).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 #[inline]
-fn x_ln_x_avx2(x: std::arch::x86_64::__m256d) -> std::arch::x86_64::__m256d {
+fn x_ln_x_avx2<const N: usize>(
+    x: [std::arch::x86_64::__m256d; N],
+) -> [std::arch::x86_64::__m256d; N] {
     use std::arch::x86_64::{
         _mm_castps_si128, _mm256_add_epi64, _mm256_add_pd, _mm256_and_si256, _mm256_castpd_si256,
         _mm256_castps256_ps128, _mm256_castsi256_pd, _mm256_castsi256_ps, _mm256_cvtepi32_pd,
@@ -1195,59 +1201,79 @@ fn x_ln_x_avx2(x: std::arch::x86_64::__m256d) -> std::arch::x86_64::__m256d {
         _mm256_setr_epi32, _mm256_srai_epi32, _mm256_sub_epi64, _mm256_sub_pd,
     };
     let c = _mm256_set1_pd;
-    let adj = _mm256_sub_epi64(
-        _mm256_castpd_si256(x),
-        _mm256_set1_epi64x(SQRT_HALF_BITS_F64),
-    );
-    // k = adj >> 52: the high 32 bits of each lane, shifted by 20.
-    let high = _mm256_permutevar8x32_ps(
-        _mm256_castsi256_ps(_mm256_srai_epi32::<20>(adj)),
-        _mm256_setr_epi32(1, 3, 5, 7, 1, 3, 5, 7),
-    );
-    let k = _mm256_cvtepi32_pd(_mm_castps_si128(_mm256_castps256_ps128(high)));
-    let m = _mm256_castsi256_pd(_mm256_add_epi64(
-        _mm256_and_si256(adj, _mm256_set1_epi64x(0x000f_ffff_ffff_ffff)),
-        _mm256_set1_epi64x(SQRT_HALF_BITS_F64),
-    ));
     let (add, sub, mul) = (_mm256_add_pd, _mm256_sub_pd, _mm256_mul_pd);
-    let f = sub(m, c(1.0));
-    let s = _mm256_div_pd(f, add(c(2.0), f));
-    let z = mul(s, s);
-    let w = mul(z, z);
-    let t1 = mul(w, add(c(LG[1]), mul(w, add(c(LG[3]), mul(w, c(LG[5]))))));
-    let t2 = mul(
-        z,
-        add(
-            c(LG[0]),
-            mul(w, add(c(LG[2]), mul(w, add(c(LG[4]), mul(w, c(LG[6])))))),
-        ),
-    );
-    let r = add(t2, t1);
-    let hfsq = mul(mul(c(0.5), f), f);
-    let ln = sub(
-        mul(k, c(LN2_HI)),
-        sub(sub(hfsq, add(mul(s, add(hfsq, r)), mul(k, c(LN2_LO)))), f),
-    );
-    mul(x, ln)
+    let adj = x.map(|x| {
+        _mm256_sub_epi64(
+            _mm256_castpd_si256(x),
+            _mm256_set1_epi64x(SQRT_HALF_BITS_F64),
+        )
+    });
+    // k = adj >> 52: the high 32 bits of each lane, shifted by 20.
+    let k = adj.map(|adj| {
+        let high = _mm256_permutevar8x32_ps(
+            _mm256_castsi256_ps(_mm256_srai_epi32::<20>(adj)),
+            _mm256_setr_epi32(1, 3, 5, 7, 1, 3, 5, 7),
+        );
+        _mm256_cvtepi32_pd(_mm_castps_si128(_mm256_castps256_ps128(high)))
+    });
+    let f = adj.map(|adj| {
+        let m = _mm256_castsi256_pd(_mm256_add_epi64(
+            _mm256_and_si256(adj, _mm256_set1_epi64x(0x000f_ffff_ffff_ffff)),
+            _mm256_set1_epi64x(SQRT_HALF_BITS_F64),
+        ));
+        sub(m, c(1.0))
+    });
+    let s = f.map(|f| _mm256_div_pd(f, add(c(2.0), f)));
+    let z = s.map(|s| mul(s, s));
+    let w = z.map(|z| mul(z, z));
+    let mut out = x;
+    for i in 0..N {
+        let (f, s, z, w, k) = (f[i], s[i], z[i], w[i], k[i]);
+        let t1 = mul(w, add(c(LG[1]), mul(w, add(c(LG[3]), mul(w, c(LG[5]))))));
+        let t2 = mul(
+            z,
+            add(
+                c(LG[0]),
+                mul(w, add(c(LG[2]), mul(w, add(c(LG[4]), mul(w, c(LG[6])))))),
+            ),
+        );
+        let r = add(t2, t1);
+        let hfsq = mul(mul(c(0.5), f), f);
+        let ln = sub(
+            mul(k, c(LN2_HI)),
+            sub(sub(hfsq, add(mul(s, add(hfsq, r)), mul(k, c(LN2_LO)))), f),
+        );
+        out[i] = mul(x[i], ln);
+    }
+    out
 }
 
+/// Partial sums of the exact `Σ x ln x`: bin `i` into sum `i % 8`.
+const EXACT_PARTIALS: usize = 8;
+
 /// `(Σ t(i), Σ |t(i)|)` of `t(i) = x_i ln x_i` for `x_i = a_i + b_i` (or
-/// `a_i` alone when `b` is `None`): four interleaved partial sums (bin `i`
-/// into sum `i % 4`), added as `(p0 + p1) + (p2 + p3)`, on both paths.
+/// `a_i` alone when `b` is `None`): eight interleaved partial sums `p` (bin
+/// `i` into `p[i % 8]`), added as `((p0 + p4) + (p1 + p5)) + ((p2 + p6) +
+/// (p3 + p7))`, on both paths.
 #[inline(always)]
 fn ln_terms_scalar(a: &[f64], b: Option<&[f64]>) -> (f64, f64) {
-    let mut p = [0.0f64; 4];
-    let mut q = [0.0f64; 4];
+    let mut p = [0.0f64; EXACT_PARTIALS];
+    let mut q = [0.0f64; EXACT_PARTIALS];
     for (i, &x) in a.iter().enumerate() {
         let x = match b {
             Some(b) => x + b[i],
             None => x,
         };
         let t = x_ln_x(x);
-        p[i % 4] += t;
-        q[i % 4] += t.abs();
+        p[i % EXACT_PARTIALS] += t;
+        q[i % EXACT_PARTIALS] += t.abs();
     }
-    ((p[0] + p[1]) + (p[2] + p[3]), (q[0] + q[1]) + (q[2] + q[3]))
+    (combine_partials(&p), combine_partials(&q))
+}
+
+#[inline(always)]
+fn combine_partials(p: &[f64; EXACT_PARTIALS]) -> f64 {
+    ((p[0] + p[4]) + (p[1] + p[5])) + ((p[2] + p[6]) + (p[3] + p[7]))
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -1258,39 +1284,46 @@ fn ln_terms_avx2(a: &[f64], b: Option<&[f64]>) -> (f64, f64) {
         _mm256_storeu_pd,
     };
     let n = a.len();
-    let chunks = n / 4;
-    let mut acc = _mm256_setzero_pd();
-    let mut abs = _mm256_setzero_pd();
-    for i in 0..chunks {
-        // SAFETY: 4i + 4 ≤ n, and `b` (when given) is as long as `a`.
-        let x = unsafe {
-            let x = _mm256_loadu_pd(a.as_ptr().add(4 * i));
+    let chunks = n / EXACT_PARTIALS;
+    let mut acc = [_mm256_setzero_pd(); 2];
+    let mut abs = [_mm256_setzero_pd(); 2];
+    let load = |i: usize| {
+        // SAFETY: the callers pass i + 4 ≤ n, and `b` (when given) is as long as `a`.
+        unsafe {
+            let x = _mm256_loadu_pd(a.as_ptr().add(i));
             match b {
-                Some(b) => _mm256_add_pd(x, _mm256_loadu_pd(b.as_ptr().add(4 * i))),
+                Some(b) => _mm256_add_pd(x, _mm256_loadu_pd(b.as_ptr().add(i))),
                 None => x,
             }
-        };
-        let t = x_ln_x_avx2(x);
-        acc = _mm256_add_pd(acc, t);
-        abs = _mm256_add_pd(abs, _mm256_andnot_pd(_mm256_set1_pd(-0.0), t));
+        }
+    };
+    for i in 0..chunks {
+        let at = EXACT_PARTIALS * i;
+        let t = x_ln_x_avx2([load(at), load(at + 4)]);
+        for j in 0..2 {
+            acc[j] = _mm256_add_pd(acc[j], t[j]);
+            abs[j] = _mm256_add_pd(abs[j], _mm256_andnot_pd(_mm256_set1_pd(-0.0), t[j]));
+        }
     }
-    let mut p = [0.0f64; 4];
-    let mut q = [0.0f64; 4];
-    // SAFETY: `p` and `q` hold four f64 each.
+    let mut p = [0.0f64; EXACT_PARTIALS];
+    let mut q = [0.0f64; EXACT_PARTIALS];
+    // SAFETY: `p` and `q` hold eight f64 each: four at 0 and four at 4.
     unsafe {
-        _mm256_storeu_pd(p.as_mut_ptr(), acc);
-        _mm256_storeu_pd(q.as_mut_ptr(), abs);
+        _mm256_storeu_pd(p.as_mut_ptr(), acc[0]);
+        _mm256_storeu_pd(p.as_mut_ptr().add(4), acc[1]);
+        _mm256_storeu_pd(q.as_mut_ptr(), abs[0]);
+        _mm256_storeu_pd(q.as_mut_ptr().add(4), abs[1]);
     }
-    for i in 4 * chunks..n {
+    for i in EXACT_PARTIALS * chunks..n {
         let x = match b {
             Some(b) => a[i] + b[i],
             None => a[i],
         };
         let t = x_ln_x(x);
-        p[i % 4] += t;
-        q[i % 4] += t.abs();
+        p[i % EXACT_PARTIALS] += t;
+        q[i % EXACT_PARTIALS] += t.abs();
     }
-    ((p[0] + p[1]) + (p[2] + p[3]), (q[0] + q[1]) + (q[2] + q[3]))
+    (combine_partials(&p), combine_partials(&q))
 }
 
 /// `(Σ x ln x, Σ |x ln x|)` exactly in double precision (`0 ln 0 = 0`), with
