@@ -1,12 +1,16 @@
 //! Colour benchmarks, beside the peer scripts in `../shared/peers/`:
 //! - `band_histograms/360x40` and `/720x40`: Ulrich & Nourbakhsh's six
 //!   256-bin band histograms of a ring, colour conversion included (peer:
-//!   `hist_build.py`, OpenCV's pipeline on the same 720 × 40 image);
+//!   `hist_build.py`, OpenCV's pipeline on the same 720 × 40 image), and
+//!   `/360x40_uniform`, a ring of one colour (every value in one bin: the
+//!   counting's worst case for runs of equal values);
 //! - `jeffrey_nearest_per_band/N100` and `/N1000`: one 6 × 256 image against N
 //!   references, Jeffrey divergence, per-band minimum and arg-min (peer:
 //!   `jeffrey_match.py`, same data). Preparing the references (their
 //!   `Σ k ln k`, `Σ k` and single-precision copies) is not timed, as in the
 //!   peer; preparing the query is.
+//!
+//! Everything runs on one thread.
 
 #[path = "../tests/common/lcg.rs"]
 mod lcg;
@@ -62,6 +66,10 @@ fn histograms(c: &mut Criterion) {
             b.iter(|| band_histograms(black_box(&ring), &parameters).expect("valid"))
         });
     }
+    let uniform = Ring::filled(360, 40, [120, 90, 60]);
+    group.bench_function("360x40_uniform", |b| {
+        b.iter(|| band_histograms(black_box(&uniform), &parameters).expect("valid"))
+    });
     group.finish();
 }
 

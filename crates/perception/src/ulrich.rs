@@ -1551,6 +1551,7 @@ mod tests {
         let data = lcg_histograms(17, 3, 101);
         let (a, b) = (data[0].as_slice(), data[1].as_slice());
         let scalar = (ln_terms_scalar(a, None), ln_terms_scalar(a, Some(b)));
+        #[cfg(target_arch = "x86_64")]
         if has_avx2_fma() {
             // SAFETY: AVX2 was just detected.
             let simd = unsafe { (ln_terms_avx2(a, None), ln_terms_avx2(a, Some(b))) };
