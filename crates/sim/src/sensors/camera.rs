@@ -194,6 +194,60 @@ fn donut_map(camera: &CameraConfig, donut: &DonutConfig) -> Vec<u32> {
     map
 }
 
+/// What one row of a ring column shows, for lighting rows in runs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Shows {
+    /// Its colour is already known (nothing, a cap of a solid, no room).
+    Done,
+    /// Hit `k` of the column's hits, a vertical surface (row height in `a`).
+    Surface(u32),
+    /// The floor (`true`) or ceiling of a room (plan point in `a`, `b`).
+    Plane(bool, u32),
+}
+
+/// Scratch rows of one column: two coordinates per row and the irradiance
+/// of a run of rows, channel by channel (so the lighting loops over rows
+/// with every light's arithmetic unchanged, several rows at once).
+struct RowBuffers {
+    a: Vec<f64>,
+    b: Vec<f64>,
+    e: [Vec<f64>; 3],
+}
+
+impl RowBuffers {
+    fn new(h: usize) -> Self {
+        Self {
+            a: vec![0.0; h],
+            b: vec![0.0; h],
+            e: [vec![0.0; h], vec![0.0; h], vec![0.0; h]],
+        }
+    }
+
+    /// Rows `r0..r1` of `a`, and irradiance buffers for them.
+    fn run(&mut self, r0: usize, r1: usize) -> (&[f64], [&mut [f64]; 3]) {
+        let n = r1 - r0;
+        let [r, g, b] = &mut self.e;
+        (&self.a[r0..r1], [&mut r[..n], &mut g[..n], &mut b[..n]])
+    }
+
+    /// Rows `r0..r1` of `a` and `b`, and irradiance buffers for them.
+    fn run_xy(&mut self, r0: usize, r1: usize) -> (&[f64], &[f64], [&mut [f64]; 3]) {
+        let n = r1 - r0;
+        let [r, g, b] = &mut self.e;
+        (
+            &self.a[r0..r1],
+            &self.b[r0..r1],
+            [&mut r[..n], &mut g[..n], &mut b[..n]],
+        )
+    }
+
+    /// The irradiance of row `i` of the last run.
+    #[inline]
+    fn irradiance(&self, i: usize) -> [f64; 3] {
+        [self.e[0][i], self.e[1][i], self.e[2][i]]
+    }
+}
+
 /// A deviate of mean 0 and variance 1 for pixel channel `index` of a frame
 /// keyed `key`: the Irwin–Hall sum of four 16-bit uniforms from one 64-bit
 /// hash, centred and scaled (a close, bounded approximation to a Gaussian at
@@ -259,21 +313,35 @@ impl SensorSuite {
         let floor_terms = plane_terms(0.0, true);
         let ceiling_terms = plane_terms(ceiling, false);
         let mut wall_terms: Vec<WallTerm> = Vec::with_capacity(self.lighting.lights.len());
-        for (c, rel) in tables.columns.iter().enumerate() {
-            let mut wall_hit = usize::MAX;
-            let dir = [
-                cos_h * rel[0] - sin_h * rel[1],
-                sin_h * rel[0] + cos_h * rel[1],
-            ];
-            view.cast_all(origin, dir, self.reach, ceiling, &mut hits);
-            for (r, &t) in tables.slopes.iter().enumerate() {
+        // Per row, fixed for the frame: where the row's ray meets the floor
+        // or the ceiling (infinity for neither), and which it is.
+        let planes: Vec<(f64, bool)> = tables
+            .slopes
+            .iter()
+            .map(|&t| {
                 let d_floor = if t < 0.0 { cam_h / -t } else { f64::INFINITY };
                 let d_ceiling = if t > 0.0 {
                     (ceiling - cam_h).max(0.0) / t
                 } else {
                     f64::INFINITY
                 };
-                let d_plane = d_floor.min(d_ceiling);
+                (d_floor.min(d_ceiling), d_floor <= d_ceiling)
+            })
+            .collect();
+        // Per row of the current column: what it shows, the coordinates the
+        // lighting needs, and its linear colour.
+        let mut shows = vec![Shows::Done; h];
+        let mut rows = RowBuffers::new(h);
+        let mut linear = vec![[0.0f64; 3]; h];
+        for (c, rel) in tables.columns.iter().enumerate() {
+            let dir = [
+                cos_h * rel[0] - sin_h * rel[1],
+                sin_h * rel[0] + cos_h * rel[1],
+            ];
+            view.cast_all(origin, dir, self.reach, ceiling, &mut hits);
+            // `wall_terms` belong to hit `wall_hit` of this column's `hits`.
+            let mut wall_hit = usize::MAX;
+            for (r, (&t, &(d_plane, floor))) in tables.slopes.iter().zip(&planes).enumerate() {
                 let surface = hits
                     .iter()
                     .enumerate()
@@ -282,17 +350,53 @@ impl SensorSuite {
                         let z = cam_h + hit.distance * t;
                         z >= hit.z_min && z <= hit.z_max
                     });
-                let linear = match surface {
+                shows[r] = match surface {
                     // Met from inside: the ray came in through the solid's top
                     // (looking down) or bottom (looking up).
                     Some((_, hit)) if hit.exiting && t != 0.0 => {
                         let z = if t < 0.0 { hit.z_max } else { hit.z_min };
                         let d = ((z - cam_h) / t).clamp(0.0, hit.distance);
                         let p = [origin[0] + dir[0] * d, origin[1] + dir[1] * d];
-                        self.shade_cap(hit, p, z, t < 0.0, state)
+                        linear[r] = self.shade_cap(hit, p, z, t < 0.0, state);
+                        Shows::Done
                     }
                     Some((k, hit)) => {
-                        if wall_hit != k {
+                        rows.a[r] = cam_h + hit.distance * t;
+                        Shows::Surface(k as u32)
+                    }
+                    None if d_plane.is_finite() => {
+                        let p = [origin[0] + dir[0] * d_plane, origin[1] + dir[1] * d_plane];
+                        match self.rooms.room_at(p).or(cam_room) {
+                            Some(room) => {
+                                rows.a[r] = p[0];
+                                rows.b[r] = p[1];
+                                Shows::Plane(floor, room as u32)
+                            }
+                            None => {
+                                linear[r] = [0.0; 3];
+                                Shows::Done
+                            }
+                        }
+                    }
+                    None => {
+                        linear[r] = [0.0; 3];
+                        Shows::Done
+                    }
+                };
+            }
+            // Light each run of rows showing the same surface together.
+            let mut r0 = 0;
+            while r0 < h {
+                let what = shows[r0];
+                let mut r1 = r0 + 1;
+                while r1 < h && shows[r1] == what {
+                    r1 += 1;
+                }
+                match what {
+                    Shows::Done => {}
+                    Shows::Surface(k) => {
+                        let hit = &hits[k as usize];
+                        if wall_hit != k as usize {
                             self.lighting.wall_terms(
                                 hit.point,
                                 hit.normal,
@@ -300,22 +404,51 @@ impl SensorSuite {
                                 &state.light_levels,
                                 &mut wall_terms,
                             );
-                            wall_hit = k;
+                            wall_hit = k as usize;
                         }
-                        self.shade_surface(hit, cam_h + hit.distance * t, &wall_terms)
+                        let (z, e) = rows.run(r0, r1);
+                        self.lighting.wall_irradiance_rows(&wall_terms, z, e);
+                        let appearance = &self.appearances[hit.material];
+                        for r in r0..r1 {
+                            let z = rows.a[r];
+                            let reflectance = appearance.reflectance(hit.u, z);
+                            let e = rows.irradiance(r - r0);
+                            linear[r] = [
+                                reflectance[0] * e[0],
+                                reflectance[1] * e[1],
+                                reflectance[2] * e[2],
+                            ];
+                        }
                     }
-                    None if d_plane.is_finite() => {
-                        let p = [origin[0] + dir[0] * d_plane, origin[1] + dir[1] * d_plane];
-                        let floor = d_floor <= d_ceiling;
-                        let terms = if floor { &floor_terms } else { &ceiling_terms };
-                        self.shade_plane(p, floor, ceiling, cam_room, terms)
+                    Shows::Plane(floor, room) => {
+                        let room = room as usize;
+                        let (floor_m, ceiling_m, _) = self.room_surfaces[room];
+                        let (material, z, terms) = if floor {
+                            (floor_m, 0.0, &floor_terms[room])
+                        } else {
+                            (ceiling_m, ceiling, &ceiling_terms[room])
+                        };
+                        let (x, y, e) = rows.run_xy(r0, r1);
+                        self.lighting.plane_irradiance_rows(terms, x, y, z, e);
+                        let appearance = &self.appearances[material];
+                        for r in r0..r1 {
+                            let reflectance = appearance.reflectance(rows.a[r], rows.b[r]);
+                            let e = rows.irradiance(r - r0);
+                            linear[r] = [
+                                reflectance[0] * e[0],
+                                reflectance[1] * e[1],
+                                reflectance[2] * e[2],
+                            ];
+                        }
                     }
-                    None => [0.0; 3],
-                };
+                }
+                r0 = r1;
+            }
+            for (r, lin) in linear.iter().enumerate() {
                 let index = r * w + c;
                 let mut out = [0u8; 3];
                 for ch in 0..3 {
-                    let mut v = config.exposure * linear[ch];
+                    let mut v = config.exposure * lin[ch];
                     if config.noise_sigma > 0.0 {
                         v += config.noise_sigma * pixel_noise(key, (index * 3 + ch) as u64);
                     }

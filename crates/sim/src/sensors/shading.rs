@@ -31,13 +31,22 @@ pub fn linear_to_srgb(value: f64) -> u8 {
     (c * 255.0).round() as u8
 }
 
-/// A fast, exact sRGB encoder: thresholds between codes in linear light and
-/// a coarse table to start the search from.
+/// A fast, exact sRGB encoder: the thresholds between codes in linear
+/// light, and a table of the code at the start of each of `TABLE` even bins
+/// of linear light.
+///
+/// The code of a value is the number of thresholds at or below it. No bin
+/// holds more than one threshold (bins are `1 / 4096` wide; the closest
+/// thresholds, near black, are `1 / (255 * 12.92)`, about `1 / 3295`, apart;
+/// [`SrgbEncoder::new`] checks it), so a value's code is its bin's code plus
+/// one if it is at or above the next threshold: one look-up and one
+/// comparison, no loop to mispredict.
 #[derive(Clone, Debug)]
 pub struct SrgbEncoder {
-    /// `upper[k]`: the linear value at which code `k` gives way to `k + 1`.
+    /// `upper[k]`: the linear value at which code `k` gives way to `k + 1`
+    /// (`upper[255]` is above 1, so never reached).
     upper: Vec<f64>,
-    /// Code for each of `TABLE` even steps of linear light.
+    /// The code of the start `i / TABLE` of each bin.
     coarse: Vec<u8>,
 }
 
@@ -57,12 +66,22 @@ impl SrgbEncoder {
             .map(|k| decode_continuous((k as f64 + 0.5) / 255.0))
             .collect();
         let coarse = (0..TABLE)
-            .map(|i| linear_to_srgb(i as f64 / TABLE as f64))
+            .map(|i| {
+                let start = i as f64 / TABLE as f64;
+                let end = (i + 1) as f64 / TABLE as f64;
+                let code = upper.partition_point(|&u| u <= start);
+                // At most one threshold in the bin, as the look-up assumes.
+                let inside = upper.partition_point(|&u| u < end) - code;
+                assert!(inside <= 1, "sRGB bin {i} holds {inside} thresholds");
+                code as u8
+            })
             .collect();
         Self { upper, coarse }
     }
 
-    /// Same as [`linear_to_srgb`], faster.
+    /// Same as [`linear_to_srgb`], faster (values exactly on a threshold
+    /// between two codes, where rounding `powf` may differ in the last bit,
+    /// take the upper code). NaN encodes as 0.
     #[inline]
     pub fn encode(&self, value: f64) -> u8 {
         let v = if value.is_nan() {
@@ -70,14 +89,9 @@ impl SrgbEncoder {
         } else {
             value.clamp(0.0, 1.0)
         };
-        let mut k = self.coarse[((v * TABLE as f64) as usize).min(TABLE - 1)] as usize;
-        while k < 255 && v >= self.upper[k] {
-            k += 1;
-        }
-        while k > 0 && v < self.upper[k - 1] {
-            k -= 1;
-        }
-        k as u8
+        // `v * TABLE` is exact (a power of two), so the bin starts at or below `v`.
+        let k = self.coarse[((v * TABLE as f64) as usize).min(TABLE - 1)];
+        k + u8::from(v >= self.upper[k as usize])
     }
 }
 
@@ -621,6 +635,68 @@ impl Lighting {
         e
     }
 
+    /// [`Lighting::wall_irradiance`] at each height of `z`, into `e` (one
+    /// slice per channel, as long as `z`), bit for bit: the same operations
+    /// per height in the same order, looped over heights for each light so
+    /// that several heights are computed at once.
+    #[inline]
+    pub fn wall_irradiance_rows(&self, terms: &[WallTerm], z: &[f64], e: [&mut [f64]; 3]) {
+        let [er, eg, eb] = e;
+        let n = z.len();
+        let (er, eg, eb) = (&mut er[..n], &mut eg[..n], &mut eb[..n]);
+        er.fill(self.ambient[0]);
+        eg.fill(self.ambient[1]);
+        eb.fill(self.ambient[2]);
+        for t in terms {
+            let [pr, pg, pb] = t.power;
+            for i in 0..n {
+                let dz = t.z - z[i];
+                let d2 = t.h2 + dz * dz;
+                let k = t.weight / (d2 * d2.sqrt());
+                // A skipped light adds `0 * power`: the sum is unchanged.
+                let k = if d2 > 1e-12 { k } else { 0.0 };
+                er[i] += k * pr;
+                eg[i] += k * pg;
+                eb[i] += k * pb;
+            }
+        }
+    }
+
+    /// [`Lighting::plane_irradiance`] at the plan points `(x[i], y[i])` of
+    /// the plane at height `z`, into `e` (one slice per channel, as long as
+    /// `x`), bit for bit, several points at once (as
+    /// [`Lighting::wall_irradiance_rows`]).
+    #[inline]
+    pub fn plane_irradiance_rows(
+        &self,
+        terms: &[PlaneTerm],
+        x: &[f64],
+        y: &[f64],
+        z: f64,
+        e: [&mut [f64]; 3],
+    ) {
+        let [er, eg, eb] = e;
+        let n = x.len();
+        let (y, er, eg, eb) = (&y[..n], &mut er[..n], &mut eg[..n], &mut eb[..n]);
+        er.fill(self.ambient[0]);
+        eg.fill(self.ambient[1]);
+        eb.fill(self.ambient[2]);
+        for t in terms {
+            let [pr, pg, pb] = t.power;
+            let dz = t.position[2] - z;
+            for i in 0..n {
+                let dx = t.position[0] - x[i];
+                let dy = t.position[1] - y[i];
+                let d2 = dx * dx + dy * dy + dz * dz;
+                let k = t.weight / (d2 * d2.sqrt());
+                let k = if d2 > 1e-12 { k } else { 0.0 };
+                er[i] += k * pr;
+                eg[i] += k * pg;
+                eb[i] += k * pb;
+            }
+        }
+    }
+
     /// The point-independent terms of [`Lighting::irradiance`] on the
     /// horizontal plane at height `z` facing up (`up`) or down, into `out`
     /// (cleared first).
@@ -674,5 +750,89 @@ impl Lighting {
             }
         }
         e
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn encoder_matches_the_transfer_function() {
+        let encoder = SrgbEncoder::new();
+        // A dense sweep of linear light, each value checked against the
+        // IEC 61966-2-1 formula (`linear_to_srgb`, computed with `powf`).
+        for i in 0..=200_000 {
+            let v = i as f64 / 200_000.0;
+            assert_eq!(encoder.encode(v), linear_to_srgb(v), "at {v}");
+        }
+        // Hand values: 0.5 linear is sRGB 0.7354 -> 187.5 ... rounds to 188;
+        // 0.0031308 linear is 0.0404 sRGB -> 10.31 -> 10.
+        assert_eq!(encoder.encode(0.5), 188);
+        assert_eq!(encoder.encode(0.003_130_8), 10);
+        assert_eq!(encoder.encode(-1.0), 0);
+        assert_eq!(encoder.encode(2.0), 255);
+        assert_eq!(encoder.encode(f64::NAN), 0);
+        // Either side of the threshold between codes 0 and 1: 0.5 / 255 sRGB
+        // is 0.5 / 255 / 12.92 = 1.517_63e-4 linear.
+        assert_eq!(encoder.encode(1.5176e-4), 0);
+        assert_eq!(encoder.encode(1.5177e-4), 1);
+    }
+
+    fn lighting() -> Lighting {
+        Lighting {
+            ambient: [0.1, 0.2, 0.05],
+            lights: vec![
+                PointLight {
+                    position: [1.0, 0.0, 2.5],
+                    power: [1.0, 0.9, 0.8],
+                },
+                PointLight {
+                    position: [4.0, 3.0, 2.0],
+                    power: [0.5, 0.5, 0.7],
+                },
+                PointLight {
+                    position: [0.0, 0.0, 1.0],
+                    power: [2.0, 2.0, 2.0],
+                },
+            ],
+            segment_lights: Vec::new(),
+            circle_lights: Vec::new(),
+            room_lights: Vec::new(),
+            all_lights: vec![0, 1, 2],
+        }
+    }
+
+    #[test]
+    fn row_lighting_is_the_point_lighting_bit_for_bit() {
+        let l = lighting();
+        let levels = [1.0, 0.5, 0.0];
+        // A wall at the origin facing +x: light 0 is 1 m in front and 2.5 m
+        // up; at z = 2.5 its irradiance is 0.1 + 1 * 1 / 1^3 = 1.1 in red.
+        let mut terms = Vec::new();
+        l.wall_terms([0.0, 0.0], [1.0, 0.0], &l.all_lights, &levels, &mut terms);
+        let z = [0.0, 0.7, 1.3, 2.5, 3.1];
+        let (mut r, mut g, mut b) = ([0.0; 5], [0.0; 5], [0.0; 5]);
+        l.wall_irradiance_rows(&terms, &z, [&mut r, &mut g, &mut b]);
+        for (i, &zi) in z.iter().enumerate() {
+            let want = l.irradiance([0.0, 0.0, zi], [1.0, 0.0, 0.0], &l.all_lights, &levels);
+            assert_eq!([r[i], g[i], b[i]], want, "z = {zi}");
+        }
+        let light_1 = 0.5 * 4.0 * 0.5 / (25.0f64 + 0.25).powf(1.5);
+        assert!((r[3] - (0.1 + 1.0 + light_1)).abs() < 1e-12, "{}", r[3]);
+
+        // The floor: light 0 straight above (1, 0) at 2.5 m gives
+        // 0.1 + 2.5 / 2.5^3 = 0.26 in red, plus light 1's share.
+        let mut terms = Vec::new();
+        l.plane_terms(0.0, true, &l.all_lights, &levels, &mut terms);
+        let (x, y) = ([1.0, 2.0, -3.0], [0.0, 1.5, 0.25]);
+        let (mut r, mut g, mut b) = ([0.0; 3], [0.0; 3], [0.0; 3]);
+        l.plane_irradiance_rows(&terms, &x, &y, 0.0, [&mut r, &mut g, &mut b]);
+        for i in 0..3 {
+            let want = l.irradiance([x[i], y[i], 0.0], [0.0, 0.0, 1.0], &l.all_lights, &levels);
+            assert_eq!([r[i], g[i], b[i]], want, "point {i}");
+        }
+        let light_1 = 0.5 * 0.5 * 2.0 / (9.0f64 + 9.0 + 4.0).powf(1.5);
+        assert!((r[0] - (0.26 + light_1)).abs() < 1e-12, "{}", r[0]);
     }
 }
