@@ -141,6 +141,8 @@ impl Hit {
 #[derive(Clone, Debug)]
 pub struct Plan {
     segments: Vec<Segment>,
+    /// Length of each segment, metres (`|b - a|`, as a hit needs it).
+    lengths: Vec<f64>,
     circles: Vec<Circle>,
     grid: Grid,
     /// `(radius, height, material)` of each person.
@@ -408,8 +410,16 @@ impl Plan {
             .chain(circles.iter().map(|c| c.z_max))
             .fold(0.0, f64::max);
         let grid = Grid::build(&segments, &circles);
+        let lengths = segments
+            .iter()
+            .map(|s| {
+                let e = sub(s.b, s.a);
+                e[0].hypot(e[1])
+            })
+            .collect();
         Ok(Self {
             segments,
+            lengths,
             circles,
             grid,
             people,
@@ -510,7 +520,9 @@ impl View<'_> {
             .grid
             .walk(origin, dir, max_distance, |items, t_exit| {
                 for &id in items {
-                    if let Some(h) = self.hit_item(id, origin, dir, max_distance)
+                    // Nothing beyond the best hit so far can replace it.
+                    let bound = best.map_or(max_distance, |b| b.distance.min(max_distance));
+                    if let Some(h) = self.hit_item(id, origin, dir, bound)
                         && best.is_none_or(|b| h.distance < b.distance)
                         && accept(&h)
                     {
@@ -555,8 +567,8 @@ impl View<'_> {
             .grid
             .walk(origin, dir, max_distance, |items, t_exit| {
                 for &id in items {
-                    if let Some(h) = self.hit_item(id, origin, dir, max_distance)
-                        && h.distance <= stop
+                    // `stop <= max_distance`: the bound is the same test as `distance <= stop`.
+                    if let Some(h) = self.hit_item(id, origin, dir, stop)
                         && !out.iter().any(|o| o.primitive == id)
                     {
                         if full(&h) {
@@ -603,12 +615,21 @@ impl View<'_> {
             {
                 return None;
             }
-            hit_segment(s, origin, dir, max, id)
+            hit_segment(s, self.plan.lengths[id as usize], origin, dir, max, id)
         }
     }
 }
 
-fn hit_segment(s: &Segment, p: [f64; 2], d: [f64; 2], max: f64, id: u32) -> Option<Hit> {
+/// Where the ray from `p` along `d` meets segment `s` (of length `length`)
+/// within `max`.
+fn hit_segment(
+    s: &Segment,
+    length: f64,
+    p: [f64; 2],
+    d: [f64; 2],
+    max: f64,
+    id: u32,
+) -> Option<Hit> {
     let e = sub(s.b, s.a);
     let denom = cross(d, e);
     if denom.abs() < 1e-15 {
@@ -636,7 +657,7 @@ fn hit_segment(s: &Segment, p: [f64; 2], d: [f64; 2], max: f64, id: u32) -> Opti
         z_min: s.z_min,
         z_max: s.z_max,
         material: s.material,
-        u: s.u0 + f * e[0].hypot(e[1]),
+        u: s.u0 + f * length,
         owner: s.owner,
         primitive: id,
         exiting,

@@ -212,6 +212,7 @@ struct RowBuffers {
     a: Vec<f64>,
     b: Vec<f64>,
     e: [Vec<f64>; 3],
+    reflectance: Vec<[f64; 3]>,
 }
 
 impl RowBuffers {
@@ -220,6 +221,7 @@ impl RowBuffers {
             a: vec![0.0; h],
             b: vec![0.0; h],
             e: [vec![0.0; h], vec![0.0; h], vec![0.0; h]],
+            reflectance: vec![[0.0; 3]; h],
         }
     }
 
@@ -256,7 +258,8 @@ impl RowBuffers {
 fn pixel_noise(key: u64, index: u64) -> f64 {
     let h = mix64(key ^ index.wrapping_mul(0xd1b5_4a32_d192_ed03));
     let sum = (h & 0xffff) + ((h >> 16) & 0xffff) + ((h >> 32) & 0xffff) + (h >> 48);
-    (sum as f64 / 65536.0 - 2.0) * 3f64.sqrt()
+    // `sum < 2^18`: through `u32` the conversion is exact and cheaper.
+    (f64::from(sum as u32) / 65536.0 - 2.0) * 3f64.sqrt()
 }
 
 impl SensorSuite {
@@ -278,6 +281,7 @@ impl SensorSuite {
     /// A point's linear colour is `exposure * reflectance * irradiance` (see
     /// [`super::shading::Lighting::irradiance`]), plus sensor noise of
     /// `noise_sigma` per channel, clamped to 0..1 and encoded to sRGB.
+    #[inline(always)]
     pub(crate) fn render_ring(
         &self,
         config: &CameraConfig,
@@ -408,10 +412,13 @@ impl SensorSuite {
                         }
                         let (z, e) = rows.run(r0, r1);
                         self.lighting.wall_irradiance_rows(&wall_terms, z, e);
-                        let appearance = &self.appearances[hit.material];
+                        self.appearances[hit.material].reflectance_column(
+                            hit.u,
+                            &rows.a[r0..r1],
+                            &mut rows.reflectance,
+                        );
                         for r in r0..r1 {
-                            let z = rows.a[r];
-                            let reflectance = appearance.reflectance(hit.u, z);
+                            let reflectance = rows.reflectance[r - r0];
                             let e = rows.irradiance(r - r0);
                             linear[r] = [
                                 reflectance[0] * e[0],

@@ -258,7 +258,35 @@ impl SensorSuite {
     /// Everything sensed at `pose` (the true pose, metres and radians) in
     /// `state`. All noise comes from `frame_seed` only, so frames can be
     /// rendered in parallel in any order with identical bits.
+    ///
+    /// On x86-64 processors with AVX2 the same code runs compiled for them
+    /// (wider vectors, inline rounding); every operation is an IEEE 754
+    /// basic operation or the same library call either way (no fused
+    /// multiply-adds), so the bits are the same on every processor.
     pub fn capture(&self, state: &WorldState, pose: Pose2, frame_seed: u64) -> Captured {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the processor has AVX2, checked just above.
+            return unsafe { self.capture_avx2(state, pose, frame_seed) };
+        }
+        self.capture_portable(state, pose, frame_seed)
+    }
+
+    /// [`SensorSuite::capture`] compiled for AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn capture_avx2(&self, state: &WorldState, pose: Pose2, frame_seed: u64) -> Captured {
+        self.capture_portable(state, pose, frame_seed)
+    }
+
+    /// [`SensorSuite::capture`] for any processor.
+    #[inline(always)]
+    pub(crate) fn capture_portable(
+        &self,
+        state: &WorldState,
+        pose: Pose2,
+        frame_seed: u64,
+    ) -> Captured {
         let mut master = ChaCha8Rng::seed_from_u64(frame_seed);
         let camera_key = master.next_u64();
         let sonar_seed = master.next_u64();

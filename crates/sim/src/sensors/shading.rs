@@ -131,7 +131,7 @@ const LATTICE_TABLE_MAX: usize = 1 << 22;
 impl LatticeTable {
     /// The value noise at `(x, y)` in lattice units, bit-identical to
     /// [`value_noise`]: table look-ups inside the box, hashes outside it.
-    #[inline]
+    #[inline(always)]
     fn noise(&self, x: f64, y: f64, seed: u64) -> f64 {
         let (fx, fy) = (x.floor(), y.floor());
         let (ix, iy) = (fx as i64, fy as i64);
@@ -299,6 +299,34 @@ impl Appearance {
         });
     }
 
+    /// [`Appearance::reflectance`] at `(u, v[i])` for each `i` (a run of
+    /// heights up one vertical line of a wall), into `out`, bit for bit; the
+    /// pattern is matched once and what depends on `u` alone is computed once.
+    #[inline(always)]
+    pub fn reflectance_column(&self, u: f64, v: &[f64], out: &mut [[f64; 3]]) {
+        let out = &mut out[..v.len()];
+        match &self.pattern {
+            Pattern::Plain => out.fill(self.base),
+            Pattern::Stripes(_, _, _, true) => out.fill(self.reflectance(u, 0.0)),
+            Pattern::Noise(scale, amplitude, seed) => {
+                let x = u / scale;
+                for (o, &vi) in out.iter_mut().zip(v) {
+                    let n = match &self.lattice {
+                        Some(table) => table.noise(x, vi / scale, *seed),
+                        None => value_noise(x, vi / scale, *seed),
+                    };
+                    let k = 1.0 + amplitude * (2.0 * n - 1.0);
+                    *o = self.base.map(|b| b * k);
+                }
+            }
+            _ => {
+                for (o, &vi) in out.iter_mut().zip(v) {
+                    *o = self.reflectance(u, vi);
+                }
+            }
+        }
+    }
+
     /// The reflectance at surface coordinates `(u, v)`, in metres: `u` along
     /// the surface, `v` up it (on floors and ceilings, plan `x` and `y`).
     ///
@@ -309,7 +337,7 @@ impl Appearance {
     ///   smoothly interpolated lattice value noise of period `scale`;
     /// - poster: its colour inside `offset..offset + width` by
     ///   `elevation..elevation + height`.
-    #[inline]
+    #[inline(always)]
     pub fn reflectance(&self, u: f64, v: f64) -> [f64; 3] {
         match &self.pattern {
             Pattern::Plain => self.base,
@@ -639,7 +667,7 @@ impl Lighting {
     /// slice per channel, as long as `z`), bit for bit: the same operations
     /// per height in the same order, looped over heights for each light so
     /// that several heights are computed at once.
-    #[inline]
+    #[inline(always)]
     pub fn wall_irradiance_rows(&self, terms: &[WallTerm], z: &[f64], e: [&mut [f64]; 3]) {
         let [er, eg, eb] = e;
         let n = z.len();
@@ -666,7 +694,7 @@ impl Lighting {
     /// the plane at height `z`, into `e` (one slice per channel, as long as
     /// `x`), bit for bit, several points at once (as
     /// [`Lighting::wall_irradiance_rows`]).
-    #[inline]
+    #[inline(always)]
     pub fn plane_irradiance_rows(
         &self,
         terms: &[PlaneTerm],
