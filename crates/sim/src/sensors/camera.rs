@@ -485,19 +485,6 @@ impl SensorSuite {
         }
     }
 
-    /// Linear radiance of a wall, door, furniture or person at height `z`,
-    /// lit by `terms` (its [`super::shading::Lighting::wall_terms`]).
-    #[inline]
-    fn shade_surface(&self, hit: &Hit, z: f64, terms: &[WallTerm]) -> [f64; 3] {
-        let reflectance = self.appearances[hit.material].reflectance(hit.u, z);
-        let e = self.lighting.wall_irradiance(terms, z);
-        [
-            reflectance[0] * e[0],
-            reflectance[1] * e[1],
-            reflectance[2] * e[2],
-        ]
-    }
-
     /// Linear radiance of the horizontal top (`top` true) or bottom of a
     /// solid at plan point `p`, height `z`: its material, textured by plan
     /// position, lit by the lights of the room the point is in.
@@ -516,35 +503,6 @@ impl SensorSuite {
         let e = self
             .lighting
             .irradiance([p[0], p[1], z], normal, lights, &state.light_levels);
-        [
-            reflectance[0] * e[0],
-            reflectance[1] * e[1],
-            reflectance[2] * e[2],
-        ]
-    }
-
-    /// Linear radiance of the floor (`floor` true) or ceiling at plan point `p`,
-    /// lit by `terms` (per room, its [`super::shading::Lighting::plane_terms`]).
-    #[inline]
-    fn shade_plane(
-        &self,
-        p: [f64; 2],
-        floor: bool,
-        ceiling: f64,
-        cam_room: Option<usize>,
-        terms: &[Vec<PlaneTerm>],
-    ) -> [f64; 3] {
-        let Some(room) = self.rooms.room_at(p).or(cam_room) else {
-            return [0.0; 3];
-        };
-        let (floor_m, ceiling_m, _) = self.room_surfaces[room];
-        let (material, z) = if floor {
-            (floor_m, 0.0)
-        } else {
-            (ceiling_m, ceiling)
-        };
-        let reflectance = self.appearances[material].reflectance(p[0], p[1]);
-        let e = self.lighting.plane_irradiance(&terms[room], p, z);
         [
             reflectance[0] * e[0],
             reflectance[1] * e[1],

@@ -102,22 +102,57 @@ pub(crate) fn scan(
 ) -> SonarScan {
     let n_t = config.transducers;
     let n_s = config.sets;
-    let spacing = std::f64::consts::TAU / n_t as f64;
-    let step = config.set_step_deg.to_radians();
+    let n_r = config.rays_per_beam;
     let origin = [pose.x, pose.y];
+    // Nominal angles in degrees: with the default geometry (22.5, 2.5 and
+    // 6.25 degree steps) every sum is exact, so rays of different beams that
+    // point the same way have the same bits, and each such ray is traced
+    // once (about 290 distinct rays of 720 by default).
+    let axis_deg =
+        |t: usize, s: usize| t as f64 * (360.0 / n_t as f64) + s as f64 * config.set_step_deg;
+    let offset_deg = |j: usize| {
+        if n_r == 1 {
+            0.0
+        } else {
+            (j as f64 / (n_r - 1) as f64 - 0.5) * config.beam_width_deg
+        }
+    };
+    let mut keys: Vec<(u64, usize)> = Vec::with_capacity(n_t * n_s * n_r);
+    for t in 0..n_t {
+        for s in 0..n_s {
+            for j in 0..n_r {
+                let a = axis_deg(t, s) + offset_deg(j);
+                keys.push(((a + 0.0).to_bits(), keys.len()));
+            }
+        }
+    }
+    keys.sort_unstable();
+    let mut ray_of = vec![0u32; keys.len()];
+    let mut paths: Vec<RayPath> = Vec::new();
+    let mut last = None;
+    for &(bits, k) in &keys {
+        if last != Some(bits) {
+            let a = f64::from_bits(bits).to_radians() - compass_error;
+            paths.push(trace(config, view, acoustics, origin, [a.cos(), a.sin()]));
+            last = Some(bits);
+        }
+        ray_of[k] = (paths.len() - 1) as u32;
+    }
+    let cos_half = (config.beam_width_deg.to_radians() / 2.0).cos();
     let mut ideal = Vec::with_capacity(n_t * n_s);
     let mut nominal = Vec::with_capacity(n_t * n_s);
     for t in 0..n_t {
         for s in 0..n_s {
-            let bearing = t as f64 * spacing + s as f64 * step;
+            let bearing = axis_deg(t, s).to_radians();
             nominal.push(bearing.rem_euclid(std::f64::consts::TAU));
-            ideal.push(beam(
-                config,
-                view,
-                acoustics,
-                origin,
-                bearing - compass_error,
-            ));
+            let b = bearing - compass_error;
+            let axis = [b.cos(), b.sin()];
+            let first = (t * n_s + s) * n_r;
+            ideal.push(
+                (first..first + n_r)
+                    .filter_map(|k| paths[ray_of[k] as usize].echo(axis, cos_half))
+                    .min_by(|a, b| a.total_cmp(b)),
+            );
         }
     }
     let mut readings: Vec<SonarReading> = (0..n_t * n_s)
@@ -160,32 +195,35 @@ pub(crate) fn scan(
     }
 }
 
-/// The nearest echo over the rays of one beam whose axis is at world `bearing`.
-fn beam(
-    config: &SonarConfig,
-    view: &View<'_>,
-    acoustics: &[Acoustics],
-    origin: [f64; 2],
-    bearing: f64,
-) -> Option<f64> {
-    let n = config.rays_per_beam;
-    let width = config.beam_width_deg.to_radians();
-    let axis = [bearing.cos(), bearing.sin()];
-    (0..n)
-        .filter_map(|j| {
-            let offset = if n == 1 {
-                0.0
-            } else {
-                (j as f64 / (n - 1) as f64 - 0.5) * width
-            };
-            let a = bearing + offset;
-            trace(config, view, acoustics, origin, [a.cos(), a.sin()], axis)
-        })
-        .min_by(|a, b| a.total_cmp(b))
+/// The path of one sonar ray, whatever beam it belongs to: the points where
+/// it passes the transducer after a bounce (each heard only by a beam whose
+/// axis it arrives within half the beam width of), then its echo.
+#[derive(Clone, Debug)]
+pub(crate) struct RayPath {
+    /// Direction of travel when passing the transducer, and the range heard then.
+    passes: Vec<([f64; 2], Option<f64>)>,
+    /// The range if no pass is heard.
+    echo: Option<f64>,
 }
 
-/// The echo range of one sonar ray from `origin` along unit `dir`, in metres,
-/// or `None`; `axis` is the transducer's axis.
+impl RayPath {
+    /// The range this ray gives a beam whose axis is the unit vector `axis`:
+    /// that of the first pass arriving within the cone (`-d . axis >=
+    /// cos_half`), else the echo.
+    pub(crate) fn echo(&self, axis: [f64; 2], cos_half: f64) -> Option<f64> {
+        for &(d, range) in &self.passes {
+            let arriving = -(d[0] * axis[0] + d[1] * axis[1]);
+            if arriving >= cos_half {
+                return range;
+            }
+        }
+        self.echo
+    }
+}
+
+/// The path of one sonar ray from `origin` along unit `dir`; its
+/// [`RayPath::echo`] for a transducer's axis is the echo range that
+/// transducer hears from it, in metres, or `None`.
 ///
 /// The ray meets the first surface that its vertical cone (half the beam
 /// width either side of the transducer's height, widening with the path
@@ -205,52 +243,54 @@ pub(crate) fn trace(
     acoustics: &[Acoustics],
     origin: [f64; 2],
     dir: [f64; 2],
-    axis: [f64; 2],
-) -> Option<f64> {
+) -> RayPath {
     let half = config.beam_width_deg.to_radians() / 2.0;
     let tan_half = half.tan();
-    let cos_half = half.cos();
     let height = config.mount_height;
     let mut pos = origin;
     let mut d = dir;
     let mut travelled = 0.0;
-    for bounce in 0..=config.max_bounces {
-        let remaining = 2.0 * config.max_range - travelled;
-        if remaining <= 0.0 {
-            return None;
-        }
-        let hit = view.cast_first(pos, d, remaining, |h| {
-            let spread = (travelled + h.distance) * tan_half;
-            h.z_min <= height + spread && h.z_max >= height - spread
-        });
-        if bounce > 0 && config.receive_radius > 0.0 {
-            let w = sub(origin, pos);
-            let along = dot(w, d);
-            let arriving = -(d[0] * axis[0] + d[1] * axis[1]);
-            if along > 0.0
-                && hit.is_none_or(|h| along < h.distance)
-                && cross(d, w).abs() <= config.receive_radius
-                && arriving >= cos_half
-            {
-                let range = (travelled + along) / 2.0;
-                return (range <= config.max_range).then_some(range);
+    let mut passes = Vec::new();
+    let echo = 'trace: {
+        for bounce in 0..=config.max_bounces {
+            let remaining = 2.0 * config.max_range - travelled;
+            if remaining <= 0.0 {
+                break 'trace None;
             }
+            let hit = view.cast_first(pos, d, remaining, |h| {
+                let spread = (travelled + h.distance) * tan_half;
+                h.z_min <= height + spread && h.z_max >= height - spread
+            });
+            if bounce > 0 && config.receive_radius > 0.0 {
+                let w = sub(origin, pos);
+                let along = dot(w, d);
+                if along > 0.0
+                    && hit.is_none_or(|h| along < h.distance)
+                    && cross(d, w).abs() <= config.receive_radius
+                {
+                    let range = (travelled + along) / 2.0;
+                    passes.push((d, (range <= config.max_range).then_some(range)));
+                }
+            }
+            let Some(h) = hit else {
+                break 'trace None;
+            };
+            let total = travelled + h.distance;
+            let cos_incidence = -dot(d, h.normal);
+            let surface = acoustics.get(h.material).copied().unwrap_or(Acoustics {
+                specular: false,
+                cos_critical: 0.0,
+            });
+            if config.specular && surface.specular && cos_incidence < surface.cos_critical {
+                let k = 2.0 * dot(d, h.normal);
+                d = [d[0] - k * h.normal[0], d[1] - k * h.normal[1]];
+                pos = h.point;
+                travelled = total;
+                continue;
+            }
+            break 'trace (total <= config.max_range).then_some(total);
         }
-        let h = hit?;
-        let total = travelled + h.distance;
-        let cos_incidence = -dot(d, h.normal);
-        let surface = acoustics.get(h.material).copied().unwrap_or(Acoustics {
-            specular: false,
-            cos_critical: 0.0,
-        });
-        if config.specular && surface.specular && cos_incidence < surface.cos_critical {
-            let k = 2.0 * dot(d, h.normal);
-            d = [d[0] - k * h.normal[0], d[1] - k * h.normal[1]];
-            pos = h.point;
-            travelled = total;
-            continue;
-        }
-        return (total <= config.max_range).then_some(total);
-    }
-    None
+        None
+    };
+    RayPath { passes, echo }
 }
