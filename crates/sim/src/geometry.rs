@@ -939,12 +939,19 @@ pub struct RoomIndex {
     cell: f64,
     nx: usize,
     ny: usize,
-    /// Per cell: the room index, [`NO_ROOM`] or [`MIXED`].
+    /// Per cell: the room index, [`NO_ROOM`], or `MIXED + k` for a cell
+    /// that needs exact tests against candidate list `k`.
     cells: Vec<u32>,
+    /// `starts[k]..starts[k + 1]` indexes `candidates` for candidate list `k`.
+    starts: Vec<u32>,
+    /// The rooms, in `world.rooms` order, whose bounding box meets a mixed
+    /// cell (no other room can contain a point of it).
+    candidates: Vec<u32>,
 }
 
 const NO_ROOM: u32 = u32::MAX;
-const MIXED: u32 = u32::MAX - 1;
+/// Cell values from here up name a candidate list.
+const MIXED: u32 = 1 << 31;
 
 impl RoomIndex {
     /// Cell side of the raster, in metres.
@@ -969,8 +976,24 @@ impl RoomIndex {
                 nx: 0,
                 ny: 0,
                 cells: Vec::new(),
+                starts: vec![0],
+                candidates: Vec::new(),
             };
         }
+        let boxes: Vec<([f64; 2], [f64; 2])> = polygons
+            .iter()
+            .map(|poly| {
+                let mut lo = [f64::INFINITY; 2];
+                let mut hi = [f64::NEG_INFINITY; 2];
+                for p in poly {
+                    for i in 0..2 {
+                        lo[i] = lo[i].min(p[i]);
+                        hi[i] = hi[i].max(p[i]);
+                    }
+                }
+                (lo, hi)
+            })
+            .collect();
         let cell = Self::CELL;
         let nx = (((hi[0] - lo[0]) / cell).ceil() as usize).clamp(1, 1 << 13);
         let ny = (((hi[1] - lo[1]) / cell).ceil() as usize).clamp(1, 1 << 13);
@@ -981,6 +1004,8 @@ impl RoomIndex {
             nx,
             ny,
             cells: Vec::with_capacity(nx * ny),
+            starts: vec![0],
+            candidates: Vec::new(),
         };
         for iy in 0..ny {
             for ix in 0..nx {
@@ -999,11 +1024,32 @@ impl RoomIndex {
                     index.polygons.iter().flatten().any(|v| {
                         v[0] >= x0 && v[0] <= x0 + cell && v[1] >= y0 && v[1] <= y0 + cell
                     });
-                index.cells.push(match (uniform && !crossed, first) {
+                let value = match (uniform && !crossed, first) {
                     (true, Some(r)) => r as u32,
                     (true, None) => NO_ROOM,
-                    _ => MIXED,
-                });
+                    _ => {
+                        // Rooms whose box meets the cell, grown by a margin so
+                        // that every point `room_at` files under it is inside.
+                        let m = 1e-6 * (1.0 + x0.abs().max(y0.abs()));
+                        let (c0, c1) = ([x0 - m, y0 - m], [x0 + cell + m, y0 + cell + m]);
+                        let list = index.starts.len() as u32 - 1;
+                        index.candidates.extend(
+                            boxes
+                                .iter()
+                                .enumerate()
+                                .filter(|(_, (lo, hi))| {
+                                    lo[0] <= c1[0]
+                                        && hi[0] >= c0[0]
+                                        && lo[1] <= c1[1]
+                                        && hi[1] >= c0[1]
+                                })
+                                .map(|(r, _)| r as u32),
+                        );
+                        index.starts.push(index.candidates.len() as u32);
+                        MIXED + list
+                    }
+                };
+                index.cells.push(value);
             }
         }
         index
@@ -1018,7 +1064,13 @@ impl RoomIndex {
         }
         match self.cells[fy as usize * self.nx + fx as usize] {
             NO_ROOM => None,
-            MIXED => self.exact(point),
+            v if v >= MIXED => {
+                let k = (v - MIXED) as usize;
+                self.candidates[self.starts[k] as usize..self.starts[k + 1] as usize]
+                    .iter()
+                    .map(|&r| r as usize)
+                    .find(|&r| point_in_polygon(point, &self.polygons[r]))
+            }
             r => Some(r as usize),
         }
     }

@@ -337,6 +337,7 @@ impl SensorSuite {
         let mut shows = vec![Shows::Done; h];
         let mut rows = RowBuffers::new(h);
         let mut linear = vec![[0.0f64; 3]; h];
+        let mut noise = vec![[0.0f64; 3]; h];
         for (c, rel) in tables.columns.iter().enumerate() {
             let dir = [
                 cos_h * rel[0] - sin_h * rel[1],
@@ -451,17 +452,32 @@ impl SensorSuite {
                 }
                 r0 = r1;
             }
-            for (r, lin) in linear.iter().enumerate() {
-                let index = r * w + c;
-                let mut out = [0u8; 3];
-                for ch in 0..3 {
-                    let mut v = config.exposure * lin[ch];
-                    if config.noise_sigma > 0.0 {
-                        v += config.noise_sigma * pixel_noise(key, (index * 3 + ch) as u64);
-                    }
-                    out[ch] = self.encoder.encode(v);
+            if config.noise_sigma > 0.0 {
+                // The column's noise first, in one tight loop (channel `ch`
+                // of row `r` is draw `(r * w + c) * 3 + ch`).
+                let sigma = config.noise_sigma;
+                for (r, n) in noise.iter_mut().enumerate() {
+                    let first = ((r * w + c) * 3) as u64;
+                    *n = [
+                        sigma * pixel_noise(key, first),
+                        sigma * pixel_noise(key, first + 1),
+                        sigma * pixel_noise(key, first + 2),
+                    ];
                 }
-                pixels[index] = out;
+            }
+            let exposure = config.exposure;
+            let encode = |v: f64, n: f64| {
+                // With the noise off, `n` is zero and not added.
+                let v = exposure * v;
+                self.encoder
+                    .encode(if config.noise_sigma > 0.0 { v + n } else { v })
+            };
+            for (r, (lin, n)) in linear.iter().zip(&noise).enumerate() {
+                pixels[r * w + c] = [
+                    encode(lin[0], n[0]),
+                    encode(lin[1], n[1]),
+                    encode(lin[2], n[2]),
+                ];
             }
         }
         Ring {

@@ -45,9 +45,9 @@ pub fn linear_to_srgb(value: f64) -> u8 {
 pub struct SrgbEncoder {
     /// `upper[k]`: the linear value at which code `k` gives way to `k + 1`
     /// (`upper[255]` is above 1, so never reached).
-    upper: Vec<f64>,
+    upper: Box<[f64; 256]>,
     /// The code of the start `i / TABLE` of each bin.
-    coarse: Vec<u8>,
+    coarse: Box<[u8; TABLE]>,
 }
 
 const TABLE: usize = 4096;
@@ -62,20 +62,18 @@ impl SrgbEncoder {
                 ((c + 0.055) / 1.055).powf(2.4)
             }
         };
-        let upper: Vec<f64> = (0..256)
-            .map(|k| decode_continuous((k as f64 + 0.5) / 255.0))
-            .collect();
-        let coarse = (0..TABLE)
-            .map(|i| {
-                let start = i as f64 / TABLE as f64;
-                let end = (i + 1) as f64 / TABLE as f64;
-                let code = upper.partition_point(|&u| u <= start);
-                // At most one threshold in the bin, as the look-up assumes.
-                let inside = upper.partition_point(|&u| u < end) - code;
-                assert!(inside <= 1, "sRGB bin {i} holds {inside} thresholds");
-                code as u8
-            })
-            .collect();
+        let upper: Box<[f64; 256]> = Box::new(std::array::from_fn(|k| {
+            decode_continuous((k as f64 + 0.5) / 255.0)
+        }));
+        let coarse: Box<[u8; TABLE]> = Box::new(std::array::from_fn(|i| {
+            let start = i as f64 / TABLE as f64;
+            let end = (i + 1) as f64 / TABLE as f64;
+            let code = upper.partition_point(|&u| u <= start);
+            // At most one threshold in the bin, as the look-up assumes.
+            let inside = upper.partition_point(|&u| u < end) - code;
+            assert!(inside <= 1, "sRGB bin {i} holds {inside} thresholds");
+            code as u8
+        }));
         Self { upper, coarse }
     }
 
@@ -84,13 +82,11 @@ impl SrgbEncoder {
     /// take the upper code). NaN encodes as 0.
     #[inline]
     pub fn encode(&self, value: f64) -> u8 {
-        let v = if value.is_nan() {
-            0.0
-        } else {
-            value.clamp(0.0, 1.0)
-        };
+        // `max` takes the number when one side is NaN: NaN becomes 0.
+        let v = value.max(0.0).min(1.0);
         // `v * TABLE` is exact (a power of two), so the bin starts at or below `v`.
-        let k = self.coarse[((v * TABLE as f64) as usize).min(TABLE - 1)];
+        let bin = ((v * TABLE as f64) as u32).min(TABLE as u32 - 1);
+        let k = self.coarse[bin as usize];
         k + u8::from(v >= self.upper[k as usize])
     }
 }
@@ -664,36 +660,52 @@ impl Lighting {
     }
 
     /// [`Lighting::wall_irradiance`] at each height of `z`, into `e` (one
-    /// slice per channel, as long as `z`), bit for bit: the same operations
-    /// per height in the same order, looped over heights for each light so
-    /// that several heights are computed at once.
+    /// slice per channel, as long as `z`), to a relative error below 1e-6:
+    /// each light's share is computed in `f32`, several heights at once
+    /// (the sum of the shares too; the ambient light is added to it in
+    /// `f64`, so with no light in `terms` the result is the ambient exactly).
+    /// Shares near a light (squared distance at most 1e-12 m²) are left out,
+    /// as in [`Lighting::irradiance`].
     #[inline(always)]
     pub fn wall_irradiance_rows(&self, terms: &[WallTerm], z: &[f64], e: [&mut [f64]; 3]) {
+        const CHUNK: usize = 64;
         let [er, eg, eb] = e;
         let n = z.len();
         let (er, eg, eb) = (&mut er[..n], &mut eg[..n], &mut eb[..n]);
-        er.fill(self.ambient[0]);
-        eg.fill(self.ambient[1]);
-        eb.fill(self.ambient[2]);
-        for t in terms {
-            let [pr, pg, pb] = t.power;
-            for i in 0..n {
-                let dz = t.z - z[i];
-                let d2 = t.h2 + dz * dz;
-                let k = t.weight / (d2 * d2.sqrt());
-                // A skipped light adds `0 * power`: the sum is unchanged.
-                let k = if d2 > 1e-12 { k } else { 0.0 };
-                er[i] += k * pr;
-                eg[i] += k * pg;
-                eb[i] += k * pb;
+        for start in (0..n).step_by(CHUNK) {
+            let m = CHUNK.min(n - start);
+            let mut zf = [0f32; CHUNK];
+            for (zf, &z) in zf.iter_mut().zip(&z[start..start + m]) {
+                *zf = z as f32;
+            }
+            let (mut sr, mut sg, mut sb) = ([0f32; CHUNK], [0f32; CHUNK], [0f32; CHUNK]);
+            for t in terms {
+                let (tz, h2, w) = (t.z as f32, t.h2 as f32, t.weight as f32);
+                let [pr, pg, pb] = t.power.map(|p| p as f32);
+                for i in 0..m {
+                    let dz = tz - zf[i];
+                    let d2 = h2 + dz * dz;
+                    let k = w / (d2 * d2.sqrt());
+                    let k = if d2 > 1e-12 { k } else { 0.0 };
+                    sr[i] += k * pr;
+                    sg[i] += k * pg;
+                    sb[i] += k * pb;
+                }
+            }
+            for i in 0..m {
+                er[start + i] = self.ambient[0] + f64::from(sr[i]);
+                eg[start + i] = self.ambient[1] + f64::from(sg[i]);
+                eb[start + i] = self.ambient[2] + f64::from(sb[i]);
             }
         }
     }
 
     /// [`Lighting::plane_irradiance`] at the plan points `(x[i], y[i])` of
     /// the plane at height `z`, into `e` (one slice per channel, as long as
-    /// `x`), bit for bit, several points at once (as
-    /// [`Lighting::wall_irradiance_rows`]).
+    /// `x`), to a relative error below 1e-6, in `f32` as
+    /// [`Lighting::wall_irradiance_rows`]; plan positions are taken relative
+    /// to the first point (in `f64`) so that their `f32` differences keep
+    /// their precision far from the world's origin.
     #[inline(always)]
     pub fn plane_irradiance_rows(
         &self,
@@ -703,24 +715,43 @@ impl Lighting {
         z: f64,
         e: [&mut [f64]; 3],
     ) {
+        const CHUNK: usize = 64;
         let [er, eg, eb] = e;
         let n = x.len();
         let (y, er, eg, eb) = (&y[..n], &mut er[..n], &mut eg[..n], &mut eb[..n]);
-        er.fill(self.ambient[0]);
-        eg.fill(self.ambient[1]);
-        eb.fill(self.ambient[2]);
-        for t in terms {
-            let [pr, pg, pb] = t.power;
-            let dz = t.position[2] - z;
-            for i in 0..n {
-                let dx = t.position[0] - x[i];
-                let dy = t.position[1] - y[i];
-                let d2 = dx * dx + dy * dy + dz * dz;
-                let k = t.weight / (d2 * d2.sqrt());
-                let k = if d2 > 1e-12 { k } else { 0.0 };
-                er[i] += k * pr;
-                eg[i] += k * pg;
-                eb[i] += k * pb;
+        let Some((&x0, &y0)) = x.first().zip(y.first()) else {
+            return;
+        };
+        for start in (0..n).step_by(CHUNK) {
+            let m = CHUNK.min(n - start);
+            let (mut xf, mut yf) = ([0f32; CHUNK], [0f32; CHUNK]);
+            for i in 0..m {
+                xf[i] = (x[start + i] - x0) as f32;
+                yf[i] = (y[start + i] - y0) as f32;
+            }
+            let (mut sr, mut sg, mut sb) = ([0f32; CHUNK], [0f32; CHUNK], [0f32; CHUNK]);
+            for t in terms {
+                let lx = (t.position[0] - x0) as f32;
+                let ly = (t.position[1] - y0) as f32;
+                let dz = (t.position[2] - z) as f32;
+                let dz2 = dz * dz;
+                let w = t.weight as f32;
+                let [pr, pg, pb] = t.power.map(|p| p as f32);
+                for i in 0..m {
+                    let dx = lx - xf[i];
+                    let dy = ly - yf[i];
+                    let d2 = dx * dx + dy * dy + dz2;
+                    let k = w / (d2 * d2.sqrt());
+                    let k = if d2 > 1e-12 { k } else { 0.0 };
+                    sr[i] += k * pr;
+                    sg[i] += k * pg;
+                    sb[i] += k * pb;
+                }
+            }
+            for i in 0..m {
+                er[start + i] = self.ambient[0] + f64::from(sr[i]);
+                eg[start + i] = self.ambient[1] + f64::from(sg[i]);
+                eb[start + i] = self.ambient[2] + f64::from(sb[i]);
             }
         }
     }
@@ -832,22 +863,26 @@ mod tests {
     }
 
     #[test]
-    fn row_lighting_is_the_point_lighting_bit_for_bit() {
+    fn row_lighting_is_the_point_lighting_to_1e_6() {
         let l = lighting();
         let levels = [1.0, 0.5, 0.0];
         // A wall at the origin facing +x: light 0 is 1 m in front and 2.5 m
-        // up; at z = 2.5 its irradiance is 0.1 + 1 * 1 / 1^3 = 1.1 in red.
+        // up; at z = 2.5 its irradiance is 0.1 + 1 * 1 / 1^3 = 1.1 in red,
+        // plus light 1's (4 m in front, 3 m aside, 0.5 m down, at level 0.5).
         let mut terms = Vec::new();
         l.wall_terms([0.0, 0.0], [1.0, 0.0], &l.all_lights, &levels, &mut terms);
         let z = [0.0, 0.7, 1.3, 2.5, 3.1];
         let (mut r, mut g, mut b) = ([0.0; 5], [0.0; 5], [0.0; 5]);
         l.wall_irradiance_rows(&terms, &z, [&mut r, &mut g, &mut b]);
+        let close = |got: [f64; 3], want: [f64; 3]| {
+            (0..3).all(|c| (got[c] - want[c]).abs() <= 1e-6 * want[c])
+        };
         for (i, &zi) in z.iter().enumerate() {
             let want = l.irradiance([0.0, 0.0, zi], [1.0, 0.0, 0.0], &l.all_lights, &levels);
-            assert_eq!([r[i], g[i], b[i]], want, "z = {zi}");
+            assert!(close([r[i], g[i], b[i]], want), "z = {zi}: {want:?}");
         }
         let light_1 = 0.5 * 4.0 * 0.5 / (25.0f64 + 0.25).powf(1.5);
-        assert!((r[3] - (0.1 + 1.0 + light_1)).abs() < 1e-12, "{}", r[3]);
+        assert!((r[3] - (0.1 + 1.0 + light_1)).abs() < 1e-6, "{}", r[3]);
 
         // The floor: light 0 straight above (1, 0) at 2.5 m gives
         // 0.1 + 2.5 / 2.5^3 = 0.26 in red, plus light 1's share.
@@ -858,9 +893,28 @@ mod tests {
         l.plane_irradiance_rows(&terms, &x, &y, 0.0, [&mut r, &mut g, &mut b]);
         for i in 0..3 {
             let want = l.irradiance([x[i], y[i], 0.0], [0.0, 0.0, 1.0], &l.all_lights, &levels);
-            assert_eq!([r[i], g[i], b[i]], want, "point {i}");
+            assert!(close([r[i], g[i], b[i]], want), "point {i}: {want:?}");
         }
         let light_1 = 0.5 * 0.5 * 2.0 / (9.0f64 + 9.0 + 4.0).powf(1.5);
-        assert!((r[0] - (0.26 + light_1)).abs() < 1e-12, "{}", r[0]);
+        assert!((r[0] - (0.26 + light_1)).abs() < 1e-6, "{}", r[0]);
+        // Far from the world's origin the precision holds (positions are
+        // taken relative to the first point): the same floor point and light
+        // moved 10 km.
+        let mut far = l.clone();
+        for light in &mut far.lights {
+            light.position[0] += 1e4;
+            light.position[1] -= 1e4;
+        }
+        let mut terms = Vec::new();
+        far.plane_terms(0.0, true, &far.all_lights, &levels, &mut terms);
+        let (x, y) = ([1.0 + 1e4], [-1e4]);
+        let (mut r, mut g, mut b) = ([0.0], [0.0], [0.0]);
+        far.plane_irradiance_rows(&terms, &x, &y, 0.0, [&mut r, &mut g, &mut b]);
+        assert!((r[0] - (0.26 + light_1)).abs() < 1e-6, "{}", r[0]);
+        // No lights: the ambient light exactly.
+        let mut none = [[0.0; 5], [0.0; 5], [0.0; 5]];
+        let [a, b, c] = &mut none;
+        l.wall_irradiance_rows(&[], &z, [a, b, c]);
+        assert!(none[0].iter().all(|&v| v == 0.1) && none[2].iter().all(|&v| v == 0.05));
     }
 }
