@@ -669,6 +669,7 @@ impl Lighting {
     #[inline(always)]
     pub fn wall_irradiance_rows(&self, terms: &[WallTerm], z: &[f64], e: [&mut [f64]; 3]) {
         const CHUNK: usize = 64;
+        const LANES: usize = 8;
         let [er, eg, eb] = e;
         let n = z.len();
         let (er, eg, eb) = (&mut er[..n], &mut eg[..n], &mut eb[..n]);
@@ -682,14 +683,17 @@ impl Lighting {
             for t in terms {
                 let (tz, h2, w) = (t.z as f32, t.h2 as f32, t.weight as f32);
                 let [pr, pg, pb] = t.power.map(|p| p as f32);
-                for i in 0..m {
-                    let dz = tz - zf[i];
-                    let d2 = h2 + dz * dz;
-                    let k = w / (d2 * d2.sqrt());
-                    let k = if d2 > 1e-12 { k } else { 0.0 };
-                    sr[i] += k * pr;
-                    sg[i] += k * pg;
-                    sb[i] += k * pb;
+                // Whole blocks of `LANES` (the rows past `m` are padding).
+                for b in (0..m).step_by(LANES) {
+                    for i in b..b + LANES {
+                        let dz = tz - zf[i];
+                        let d2 = h2 + dz * dz;
+                        let k = w / (d2 * d2.sqrt());
+                        let k = if d2 > 1e-12 { k } else { 0.0 };
+                        sr[i] += k * pr;
+                        sg[i] += k * pg;
+                        sb[i] += k * pb;
+                    }
                 }
             }
             for i in 0..m {
@@ -716,6 +720,7 @@ impl Lighting {
         e: [&mut [f64]; 3],
     ) {
         const CHUNK: usize = 64;
+        const LANES: usize = 8;
         let [er, eg, eb] = e;
         let n = x.len();
         let (y, er, eg, eb) = (&y[..n], &mut er[..n], &mut eg[..n], &mut eb[..n]);
@@ -737,15 +742,17 @@ impl Lighting {
                 let dz2 = dz * dz;
                 let w = t.weight as f32;
                 let [pr, pg, pb] = t.power.map(|p| p as f32);
-                for i in 0..m {
-                    let dx = lx - xf[i];
-                    let dy = ly - yf[i];
-                    let d2 = dx * dx + dy * dy + dz2;
-                    let k = w / (d2 * d2.sqrt());
-                    let k = if d2 > 1e-12 { k } else { 0.0 };
-                    sr[i] += k * pr;
-                    sg[i] += k * pg;
-                    sb[i] += k * pb;
+                for b in (0..m).step_by(LANES) {
+                    for i in b..b + LANES {
+                        let dx = lx - xf[i];
+                        let dy = ly - yf[i];
+                        let d2 = dx * dx + dy * dy + dz2;
+                        let k = w / (d2 * d2.sqrt());
+                        let k = if d2 > 1e-12 { k } else { 0.0 };
+                        sr[i] += k * pr;
+                        sg[i] += k * pg;
+                        sb[i] += k * pb;
+                    }
                 }
             }
             for i in 0..m {
