@@ -936,7 +936,6 @@ fn finite(entity: &str, quantity: &'static str, value: f64) -> Result<(), SimErr
 pub struct RoomIndex {
     polygons: Vec<Vec<[f64; 2]>>,
     origin: [f64; 2],
-    cell: f64,
     nx: usize,
     ny: usize,
     /// Per cell: the room index, [`NO_ROOM`], or `MIXED + k` for a cell
@@ -954,7 +953,7 @@ const NO_ROOM: u32 = u32::MAX;
 const MIXED: u32 = 1 << 31;
 
 impl RoomIndex {
-    /// Cell side of the raster, in metres.
+    /// Cell side of the raster, in metres (a power of two).
     const CELL: f64 = 0.25;
 
     /// The index of `world.rooms`.
@@ -972,7 +971,7 @@ impl RoomIndex {
             return Self {
                 polygons,
                 origin: [0.0, 0.0],
-                cell: Self::CELL,
+
                 nx: 0,
                 ny: 0,
                 cells: Vec::new(),
@@ -1000,7 +999,6 @@ impl RoomIndex {
         let mut index = Self {
             polygons,
             origin: lo,
-            cell,
             nx,
             ny,
             cells: Vec::with_capacity(nx * ny),
@@ -1056,9 +1054,12 @@ impl RoomIndex {
     }
 
     /// The room containing `point`, the first in `world.rooms` order if rooms overlap.
+    #[inline]
     pub fn room_at(&self, point: [f64; 2]) -> Option<usize> {
-        let fx = (point[0] - self.origin[0]) / self.cell;
-        let fy = (point[1] - self.origin[1]) / self.cell;
+        // The cell is a power of two: multiplying by its inverse is dividing.
+        const INVERSE: f64 = 1.0 / RoomIndex::CELL;
+        let fx = (point[0] - self.origin[0]) * INVERSE;
+        let fy = (point[1] - self.origin[1]) * INVERSE;
         if !(fx >= 0.0 && fy >= 0.0) || fx >= self.nx as f64 || fy >= self.ny as f64 {
             return None;
         }

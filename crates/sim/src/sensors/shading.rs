@@ -31,9 +31,9 @@ pub fn linear_to_srgb(value: f64) -> u8 {
     (c * 255.0).round() as u8
 }
 
-/// A fast, exact sRGB encoder: the thresholds between codes in linear
-/// light, and a table of the code at the start of each of `TABLE` even bins
-/// of linear light.
+/// A fast, exact sRGB encoder: for each of `TABLE` even bins of linear
+/// light, the code at its start and the threshold (in linear light) above
+/// which the next code begins.
 ///
 /// The code of a value is the number of thresholds at or below it. No bin
 /// holds more than one threshold (bins are `1 / 4096` wide; the closest
@@ -43,11 +43,11 @@ pub fn linear_to_srgb(value: f64) -> u8 {
 /// comparison, no loop to mispredict.
 #[derive(Clone, Debug)]
 pub struct SrgbEncoder {
-    /// `upper[k]`: the linear value at which code `k` gives way to `k + 1`
-    /// (`upper[255]` is above 1, so never reached).
-    upper: Box<[f64; 256]>,
     /// The code of the start `i / TABLE` of each bin.
     coarse: Box<[u8; TABLE]>,
+    /// The threshold above that code, for each bin: the linear value at
+    /// which it gives way to the next (above 1 for code 255, never reached).
+    next: Box<[f64; TABLE]>,
 }
 
 const TABLE: usize = 4096;
@@ -74,7 +74,8 @@ impl SrgbEncoder {
             assert!(inside <= 1, "sRGB bin {i} holds {inside} thresholds");
             code as u8
         }));
-        Self { upper, coarse }
+        let next = Box::new(std::array::from_fn(|i| upper[coarse[i] as usize]));
+        Self { coarse, next }
     }
 
     /// Same as [`linear_to_srgb`], faster (values exactly on a threshold
@@ -86,8 +87,7 @@ impl SrgbEncoder {
         let v = value.max(0.0).min(1.0);
         // `v * TABLE` is exact (a power of two), so the bin starts at or below `v`.
         let bin = ((v * TABLE as f64) as u32).min(TABLE as u32 - 1);
-        let k = self.coarse[bin as usize];
-        k + u8::from(v >= self.upper[k as usize])
+        self.coarse[bin as usize] + u8::from(v >= self.next[bin as usize])
     }
 }
 
