@@ -112,8 +112,45 @@ impl Recording {
         fs::create_dir_all(dir.join("donuts")).map_err(DatasetError::io(dir.join("donuts")))?;
 
         // Images, encoded and written in parallel (each file depends on its
-        // frame only, so the bytes are the same on any number of threads).
-        let images: Vec<WrittenImages> = self
+        // frame only, so the bytes are the same on any number of threads),
+        // beside the tables (one writer each, in frame order).
+        let (images, tables) = rayon::join(|| self.write_images(dir), || self.write_tables(dir));
+        images?;
+        tables?;
+
+        let world_file = match &self.world {
+            Some(world) => {
+                let text = toml::to_string(world).map_err(|e| DatasetError::Parse {
+                    file: dir.join("world.toml"),
+                    message: e.to_string(),
+                })?;
+                write(dir.join("world.toml"), text.as_bytes())?;
+                Some("world.toml".to_string())
+            }
+            None => None,
+        };
+        let manifest = Manifest {
+            software: "placebench".into(),
+            version: env!("CARGO_PKG_VERSION").into(),
+            seed: self.config.as_ref().map(|c| c.seed),
+            route: self.route.clone(),
+            frames: self.frames.len(),
+            world: world_file,
+            config: self.config.clone(),
+            locations: self.locations.names.clone(),
+            adjacency: self.locations.adjacency.clone(),
+        };
+        let json = serde_json::to_string_pretty(&manifest).map_err(|e| DatasetError::Parse {
+            file: dir.join("manifest.json"),
+            message: e.to_string(),
+        })?;
+        write(dir.join("manifest.json"), format!("{json}\n").as_bytes())?;
+        Ok(())
+    }
+
+    /// The ring and donut PNGs of every frame, in parallel.
+    fn write_images(&self, dir: &Path) -> Result<(), DatasetError> {
+        let _: Vec<WrittenImages> = self
             .frames
             .par_iter()
             .zip(self.extras.par_iter())
@@ -151,7 +188,11 @@ impl Recording {
                 Ok((ring, donut))
             })
             .collect::<Result<_, DatasetError>>()?;
+        Ok(())
+    }
 
+    /// `frames.csv`, `groundtruth.txt`, `sonar.csv` and `laser.csv`.
+    fn write_tables(&self, dir: &Path) -> Result<(), DatasetError> {
         let frames_path = dir.join("frames.csv");
         let mut frames_csv = csv_writer(&frames_path)?;
         let e = csv_err(&frames_path);
@@ -177,15 +218,14 @@ impl Recording {
             ])
             .map_err(&e)?;
         let mut tum = String::from("# timestamp tx ty tz qx qy qz qw\n");
-        for (i, ((frame, extra), &(ring, donut))) in self
-            .frames
-            .iter()
-            .zip(&self.extras)
-            .zip(&images)
-            .enumerate()
-        {
-            let ring_name = ring.then(|| format!("rings/{i:06}.png"));
-            let donut_name = donut.then(|| format!("donuts/{i:06}.png"));
+        for (i, (frame, extra)) in self.frames.iter().zip(&self.extras).enumerate() {
+            // Written by `write_images` exactly when present.
+            let ring_name = frame
+                .observation
+                .ring
+                .is_some()
+                .then(|| format!("rings/{i:06}.png"));
+            let donut_name = extra.donut.is_some().then(|| format!("donuts/{i:06}.png"));
             let o = &frame.observation;
             let t = &frame.truth;
             frames_csv
@@ -230,14 +270,15 @@ impl Recording {
             .map_err(&e)?;
         for (i, frame) in self.frames.iter().enumerate() {
             if let Some(scan) = &frame.observation.sonar {
+                let (i, max_range) = (i.to_string(), num(scan.max_range));
                 for (k, r) in scan.readings.iter().enumerate() {
                     sonar
                         .write_record([
-                            i.to_string(),
-                            k.to_string(),
-                            num(r.bearing),
-                            r.range.map(num).unwrap_or_default(),
-                            num(scan.max_range),
+                            i.as_str(),
+                            &k.to_string(),
+                            &num(r.bearing),
+                            &r.range.map(num).unwrap_or_default(),
+                            &max_range,
                         ])
                         .map_err(&e)?;
                 }
@@ -260,49 +301,25 @@ impl Recording {
             .map_err(&e)?;
         for (i, frame) in self.frames.iter().enumerate() {
             if let Some(scan) = &frame.observation.laser {
+                let i = i.to_string();
+                let angle_min = num(scan.angle_min);
+                let angle_increment = num(scan.angle_increment);
+                let max_range = num(scan.max_range);
                 for (k, r) in scan.ranges.iter().enumerate() {
                     laser
                         .write_record([
-                            i.to_string(),
-                            k.to_string(),
-                            num(scan.angle_min),
-                            num(scan.angle_increment),
-                            r.map(num).unwrap_or_default(),
-                            num(scan.max_range),
+                            i.as_str(),
+                            &k.to_string(),
+                            &angle_min,
+                            &angle_increment,
+                            &r.map(num).unwrap_or_default(),
+                            &max_range,
                         ])
                         .map_err(&e)?;
                 }
             }
         }
         laser.flush().map_err(DatasetError::io(&laser_path))?;
-
-        let world_file = match &self.world {
-            Some(world) => {
-                let text = toml::to_string(world).map_err(|e| DatasetError::Parse {
-                    file: dir.join("world.toml"),
-                    message: e.to_string(),
-                })?;
-                write(dir.join("world.toml"), text.as_bytes())?;
-                Some("world.toml".to_string())
-            }
-            None => None,
-        };
-        let manifest = Manifest {
-            software: "placebench".into(),
-            version: env!("CARGO_PKG_VERSION").into(),
-            seed: self.config.as_ref().map(|c| c.seed),
-            route: self.route.clone(),
-            frames: self.frames.len(),
-            world: world_file,
-            config: self.config.clone(),
-            locations: self.locations.names.clone(),
-            adjacency: self.locations.adjacency.clone(),
-        };
-        let json = serde_json::to_string_pretty(&manifest).map_err(|e| DatasetError::Parse {
-            file: dir.join("manifest.json"),
-            message: e.to_string(),
-        })?;
-        write(dir.join("manifest.json"), format!("{json}\n").as_bytes())?;
         Ok(())
     }
 }
