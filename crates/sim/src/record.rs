@@ -17,11 +17,12 @@
 
 use crate::robot::{Command, LapCounter, RobotConfig, WallFollower, WaypointFollower};
 use crate::scene::Scene;
+use crate::sensors::background::{BackgroundSensing, Job};
 use crate::sensors::{Donut, OdometryModel, SensorConfig, SensorSuite};
 use crate::{SimError, WorldState};
 use perception::{Frame, GroundTruth, Locations, Observation, Pose2};
-use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
+use std::sync::Arc;
 use worlds::{Route, Shape, World};
 
 /// When frames are taken.
@@ -341,6 +342,16 @@ pub fn simulate(
     };
     // Build the sensors first: a bad sensor configuration fails before the drive.
     let suite = SensorSuite::new(world, &config.sensors)?;
+    // Stops are sensed on another core while the robot drives on.
+    let sensing = BackgroundSensing::start(Arc::new(suite), Arc::new(world.clone()));
+    let sense = |index: usize, stop: &Stop| {
+        sensing.push(Job {
+            index,
+            time: stop.time,
+            pose: stop.pose,
+            seed: frame_seed(config.seed, index),
+        })
+    };
     let mut scene = Scene::new(world, &robot.body, start)?;
     scene.set_dt(robot.dt);
     let dt = scene.dt();
@@ -364,6 +375,7 @@ pub fn simulate(
         travelled: 0.0,
         lap: 0,
     }];
+    sense(0, &stops[0]);
     let mut travelled = 0.0;
     let mut laps_done = 0u32;
     let mut pause_left = match config.frames {
@@ -440,6 +452,7 @@ pub fn simulate(
                     travelled,
                     lap: laps_done.min(laps),
                 });
+                sense(stops.len() - 1, &stops[stops.len() - 1]);
             }
             match config.frames {
                 FrameSchedule::StopAndScan { spacing, pause } => {
@@ -483,26 +496,15 @@ pub fn simulate(
         }
     }
 
-    // Sensing, in parallel, in chunks so progress can be reported.
+    // What is left of the sensing, on every core.
     let total = stops.len() as u64;
-    let mut captured = Vec::with_capacity(stops.len());
-    for (c, chunk) in stops.chunks(256).enumerate() {
-        let base = c * 256;
-        let part: Vec<_> = chunk
-            .par_iter()
-            .enumerate()
-            .map(|(k, stop)| {
-                let state = WorldState::at(world, stop.time);
-                suite.capture(&state, stop.pose, frame_seed(config.seed, base + k))
-            })
-            .collect();
-        captured.extend(part);
+    let captured = sensing.finish(|done| {
         progress(Progress {
             stage: Stage::Sensing,
-            done: captured.len() as u64,
+            done: done as u64,
             total,
-        });
-    }
+        })
+    });
 
     let mut frames = Vec::with_capacity(stops.len());
     let mut extras = Vec::with_capacity(stops.len());

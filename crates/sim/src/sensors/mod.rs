@@ -27,6 +27,7 @@
 //! - Added since the first commit: `SonarConfig::receive_radius`,
 //!   `Perturbation::AddPerson`, `SimError::SensorOff`, `Hit::exiting`.
 
+pub mod background;
 pub mod camera;
 pub mod compass;
 pub mod laser;
