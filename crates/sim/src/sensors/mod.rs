@@ -558,3 +558,29 @@ fn validate(config: &SensorConfig) -> Result<(), SimError> {
     check("compass.bias", config.compass.bias, true, "a finite number")?;
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_avx2_build_gives_the_portable_bits() {
+        // `capture` takes the AVX2 build where the processor has it; the
+        // portable build must agree bit for bit (no fused multiply-adds,
+        // the same library calls).
+        for name in ["duckett-c", "ulrich-apartment"] {
+            let world = worlds::builtin::get(name).expect("built in");
+            let suite = SensorSuite::new(&world, &SensorConfig::default()).expect("builds");
+            let state = WorldState::at(&world, 5.0);
+            for k in 0..3 {
+                let pose = Pose2::new(1.0 + 0.5 * k as f64, 1.2, 0.7 * k as f64);
+                let seed = 11 + k as u64;
+                assert_eq!(
+                    suite.capture(&state, pose, seed),
+                    suite.capture_portable(&state, pose, seed),
+                    "{name}, pose {k}"
+                );
+            }
+        }
+    }
+}
