@@ -418,10 +418,10 @@ impl SensorSuite {
                             &rows.a[r0..r1],
                             &mut rows.reflectance,
                         );
-                        for r in r0..r1 {
-                            let reflectance = rows.reflectance[r - r0];
-                            let e = rows.irradiance(r - r0);
-                            linear[r] = [
+                        for (i, lin) in linear[r0..r1].iter_mut().enumerate() {
+                            let reflectance = rows.reflectance[i];
+                            let e = rows.irradiance(i);
+                            *lin = [
                                 reflectance[0] * e[0],
                                 reflectance[1] * e[1],
                                 reflectance[2] * e[2],
@@ -439,10 +439,11 @@ impl SensorSuite {
                         let (x, y, e) = rows.run_xy(r0, r1);
                         self.lighting.plane_irradiance_rows(terms, x, y, z, e);
                         let appearance = &self.appearances[material];
-                        for r in r0..r1 {
+                        for (i, lin) in linear[r0..r1].iter_mut().enumerate() {
+                            let r = r0 + i;
                             let reflectance = appearance.reflectance(rows.a[r], rows.b[r]);
-                            let e = rows.irradiance(r - r0);
-                            linear[r] = [
+                            let e = rows.irradiance(i);
+                            *lin = [
                                 reflectance[0] * e[0],
                                 reflectance[1] * e[1],
                                 reflectance[2] * e[2],

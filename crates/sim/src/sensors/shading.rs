@@ -83,8 +83,12 @@ impl SrgbEncoder {
     /// take the upper code). NaN encodes as 0.
     #[inline]
     pub fn encode(&self, value: f64) -> u8 {
-        // `max` takes the number when one side is NaN: NaN becomes 0.
-        let v = value.max(0.0).min(1.0);
+        // NaN encodes as 0 (`clamp` would keep it).
+        let v = if value.is_nan() {
+            0.0
+        } else {
+            value.clamp(0.0, 1.0)
+        };
         // `v * TABLE` is exact (a power of two), so the bin starts at or below `v`.
         let bin = ((v * TABLE as f64) as u32).min(TABLE as u32 - 1);
         self.coarse[bin as usize] + u8::from(v >= self.next[bin as usize])
