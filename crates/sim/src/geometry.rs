@@ -636,11 +636,17 @@ fn hit_segment(
         return None;
     }
     let ap = sub(s.a, p);
-    let t = cross(ap, e) / denom;
+    let (t_num, f_num) = (cross(ap, e), cross(ap, d));
+    // Behind the ray or beside the segment's start: `t <= 0` or `f < 0`,
+    // known from the signs alone (the divisions below would say the same).
+    if !(t_num * denom > 0.0) || f_num * denom < 0.0 {
+        return None;
+    }
+    let t = t_num / denom;
     if !(t > EPSILON && t <= max) {
         return None;
     }
-    let f = cross(ap, d) / denom;
+    let f = f_num / denom;
     if !(0.0..=1.0).contains(&f) {
         return None;
     }

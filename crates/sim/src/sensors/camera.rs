@@ -254,9 +254,22 @@ impl RowBuffers {
 /// keyed `key`: the Irwin–Hall sum of four 16-bit uniforms from one 64-bit
 /// hash, centred and scaled (a close, bounded approximation to a Gaussian at
 /// about a fifth of the cost of Box–Muller; a frame draws 43,200 of them).
-#[inline]
+///
+/// `index` enters as `index * NOISE_STRIDE` (wrapping), which a caller may
+/// pass directly to [`noise_of_product`] (sums of such products are the
+/// products of sums, so a row of pixels needs additions only).
+#[cfg(test)]
 fn pixel_noise(key: u64, index: u64) -> f64 {
-    let h = mix64(key ^ index.wrapping_mul(0xd1b5_4a32_d192_ed03));
+    noise_of_product(key, index.wrapping_mul(NOISE_STRIDE))
+}
+
+/// The multiplier of the pixel index in [`pixel_noise`].
+const NOISE_STRIDE: u64 = 0xd1b5_4a32_d192_ed03;
+
+/// [`pixel_noise`] of the index whose product with [`NOISE_STRIDE`] is `product`.
+#[inline]
+fn noise_of_product(key: u64, product: u64) -> f64 {
+    let h = mix64(key ^ product);
     let sum = (h & 0xffff) + ((h >> 16) & 0xffff) + ((h >> 32) & 0xffff) + (h >> 48);
     // `sum < 2^18`: through `u32` the conversion is exact and cheaper.
     (f64::from(sum as u32) / 65536.0 - 2.0) * 3f64.sqrt()
@@ -457,13 +470,17 @@ impl SensorSuite {
                 // The column's noise first, in one tight loop (channel `ch`
                 // of row `r` is draw `(r * w + c) * 3 + ch`).
                 let sigma = config.noise_sigma;
-                for (r, n) in noise.iter_mut().enumerate() {
-                    let first = ((r * w + c) * 3) as u64;
+                let m = NOISE_STRIDE;
+                // `(r * w + c) * 3 * m`, row by row.
+                let step = ((3 * w) as u64).wrapping_mul(m);
+                let mut first = ((3 * c) as u64).wrapping_mul(m);
+                for n in noise.iter_mut() {
                     *n = [
-                        sigma * pixel_noise(key, first),
-                        sigma * pixel_noise(key, first + 1),
-                        sigma * pixel_noise(key, first + 2),
+                        sigma * noise_of_product(key, first),
+                        sigma * noise_of_product(key, first.wrapping_add(m)),
+                        sigma * noise_of_product(key, first.wrapping_add(m.wrapping_mul(2))),
                     ];
+                    first = first.wrapping_add(step);
                 }
             }
             let exposure = config.exposure;
@@ -525,5 +542,35 @@ impl SensorSuite {
             reflectance[1] * e[1],
             reflectance[2] * e[2],
         ]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn pixel_noise_has_unit_variance_and_rows_add_up() {
+        // Irwin-Hall of four uniforms on 0..1 has mean 2 and variance 4/12,
+        // so centred and times sqrt(3) it has mean 0 and variance 1.
+        let n = 200_000;
+        let draws: Vec<f64> = (0..n).map(|i| pixel_noise(42, i)).collect();
+        let mean = draws.iter().sum::<f64>() / n as f64;
+        let var = draws.iter().map(|d| (d - mean) * (d - mean)).sum::<f64>() / n as f64;
+        assert!(mean.abs() < 0.01, "{mean}");
+        assert!((var - 1.0).abs() < 0.01, "{var}");
+        // Bounded by 2 sqrt(3).
+        assert!(draws.iter().all(|d| d.abs() <= 2.0 * 3f64.sqrt()));
+        // The incremental products are the direct ones.
+        let (w, c, r) = (360u64, 17u64, 23u64);
+        let step = (3 * w).wrapping_mul(NOISE_STRIDE);
+        let first = (3 * c)
+            .wrapping_mul(NOISE_STRIDE)
+            .wrapping_add(step.wrapping_mul(r));
+        let ch2 = first.wrapping_add(NOISE_STRIDE.wrapping_mul(2));
+        assert_eq!(
+            noise_of_product(9, ch2),
+            pixel_noise(9, (r * w + c) * 3 + 2)
+        );
     }
 }
