@@ -1,6 +1,6 @@
-//! Datasets: a [`Recording`] written to and read from disk.
+//! Datasets: a [`Recording`](crate::Recording) written to and read from disk.
 //!
-//! # The plain folder ([`Recording::write_folder`], [`Recording::load`])
+//! # The plain folder ([`Recording::write_folder`](crate::Recording::write_folder), [`Recording::load`](crate::Recording::load))
 //! ```text
 //! DIR/
 //!   manifest.json     software and version, seed, route, configuration, locations
@@ -25,7 +25,7 @@
 //! target is replaced only when it is empty or is itself a dataset (holds a
 //! `manifest.json`).
 //!
-//! # MCAP ([`Recording::write_mcap`])
+//! # MCAP ([`Recording::write_mcap`](crate::Recording::write_mcap))
 //! ROS 2 messages (`ros2msg` schemas, CDR encoding) that Foxglove and ROS 2
 //! tools open: `/ring` and `/donut` as `sensor_msgs/msg/Image`, `/sonar` and
 //! `/laser` as `sensor_msgs/msg/LaserScan`, `/ground_truth` and `/odometry`

@@ -293,7 +293,12 @@ impl SensorSuite {
     ///
     /// A point's linear colour is `exposure * reflectance * irradiance` (see
     /// [`super::shading::Lighting::irradiance`]), plus sensor noise of
-    /// `noise_sigma` per channel, clamped to 0..1 and encoded to sRGB.
+    /// `noise_sigma` per channel, clamped to 0..1 and encoded to sRGB. The
+    /// irradiance of walls, floors and ceilings is computed for runs of rows
+    /// that show the same surface at once, to a relative error below 1e-6
+    /// ([`super::shading::Lighting::wall_irradiance_rows`]; about two channels
+    /// in a million land one code away from the `f64` sum); caps of solids
+    /// take the `f64` sum.
     #[inline(always)]
     pub(crate) fn render_ring(
         &self,

@@ -25,7 +25,9 @@
 //! - `SensorSuite::plan()` exposes the plan index (`geometry::Plan`), whose
 //!   `view(&state).cast_first(..)` your controller may use for range readings.
 //! - Added since the first commit: `SonarConfig::receive_radius`,
-//!   `Perturbation::AddPerson`, `SimError::SensorOff`, `Hit::exiting`.
+//!   `Perturbation::AddPerson`, `SimError::SensorOff`, `Hit::exiting`,
+//!   [`background::BackgroundSensing`] (what `simulate` senses stops with
+//!   while it drives).
 
 pub mod background;
 pub mod camera;
