@@ -639,7 +639,7 @@ fn hit_segment(
     let (t_num, f_num) = (cross(ap, e), cross(ap, d));
     // Behind the ray or beside the segment's start: `t <= 0` or `f < 0`,
     // known from the signs alone (the divisions below would say the same).
-    if !(t_num * denom > 0.0) || f_num * denom < 0.0 {
+    if !(t_num * denom > 0.0 && f_num * denom >= 0.0) {
         return None;
     }
     let t = t_num / denom;
