@@ -520,7 +520,11 @@ impl View<'_> {
             .grid
             .walk(origin, dir, max_distance, |items, t_exit| {
                 for &id in items {
-                    // Nothing beyond the best hit so far can replace it.
+                    // The best hit so far, met again in a later cell, cannot
+                    // replace itself; nothing beyond it can replace it.
+                    if best.is_some_and(|b| b.primitive == id) {
+                        continue;
+                    }
                     let bound = best.map_or(max_distance, |b| b.distance.min(max_distance));
                     if let Some(h) = self.hit_item(id, origin, dir, bound)
                         && best.is_none_or(|b| h.distance < b.distance)
@@ -567,9 +571,11 @@ impl View<'_> {
             .grid
             .walk(origin, dir, max_distance, |items, t_exit| {
                 for &id in items {
-                    // `stop <= max_distance`: the bound is the same test as `distance <= stop`.
-                    if let Some(h) = self.hit_item(id, origin, dir, stop)
-                        && !out.iter().any(|o| o.primitive == id)
+                    // A primitive already hit (met again in a later cell)
+                    // would give the same hit; `stop <= max_distance`, so the
+                    // bound is the same test as `distance <= stop`.
+                    if !out.iter().any(|o| o.primitive == id)
+                        && let Some(h) = self.hit_item(id, origin, dir, stop)
                     {
                         if full(&h) {
                             stop = h.distance;

@@ -117,6 +117,7 @@ pub(crate) fn scan(
             (j as f64 / (n_r - 1) as f64 - 0.5) * config.beam_width_deg
         }
     };
+    let tan_half = (config.beam_width_deg.to_radians() / 2.0).tan();
     let mut keys: Vec<(u64, usize)> = Vec::with_capacity(n_t * n_s * n_r);
     for t in 0..n_t {
         for s in 0..n_s {
@@ -133,7 +134,14 @@ pub(crate) fn scan(
     for &(bits, k) in &keys {
         if last != Some(bits) {
             let a = f64::from_bits(bits).to_radians() - compass_error;
-            paths.push(trace(config, view, acoustics, origin, [a.cos(), a.sin()]));
+            paths.push(trace(
+                config,
+                view,
+                acoustics,
+                origin,
+                [a.cos(), a.sin()],
+                tan_half,
+            ));
             last = Some(bits);
         }
         ray_of[k] = (paths.len() - 1) as u32;
@@ -221,7 +229,8 @@ impl RayPath {
     }
 }
 
-/// The path of one sonar ray from `origin` along unit `dir`; its
+/// The path of one sonar ray from `origin` along unit `dir` (`tan_half`:
+/// the tangent of half the beam width); its
 /// [`RayPath::echo`] for a transducer's axis is the echo range that
 /// transducer hears from it, in metres, or `None`.
 ///
@@ -243,9 +252,8 @@ pub(crate) fn trace(
     acoustics: &[Acoustics],
     origin: [f64; 2],
     dir: [f64; 2],
+    tan_half: f64,
 ) -> RayPath {
-    let half = config.beam_width_deg.to_radians() / 2.0;
-    let tan_half = half.tan();
     let height = config.mount_height;
     let mut pos = origin;
     let mut d = dir;
