@@ -6,6 +6,9 @@
 //! it prints frames/s, 2-D rays/s (one per ring column plus one per sonar
 //! ray, bounces not counted) and the 3-D-ray equivalent (one per ring pixel
 //! plus one per sonar ray), for comparison with `../shared/peers/raycast.py`.
+//! Sonar rays are counted as the model defines them (144 beams x 5 rays);
+//! rays of different beams that point the same way are traced once (about
+//! 290 distinct directions per frame by default, see `sim::sensors::sonar`).
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use perception::Pose2;
