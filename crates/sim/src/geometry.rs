@@ -141,6 +141,8 @@ impl Hit {
 #[derive(Clone, Debug)]
 pub struct Plan {
     segments: Vec<Segment>,
+    /// Length of each segment, metres (`|b - a|`, as a hit needs it).
+    lengths: Vec<f64>,
     circles: Vec<Circle>,
     grid: Grid,
     /// `(radius, height, material)` of each person.
@@ -408,8 +410,16 @@ impl Plan {
             .chain(circles.iter().map(|c| c.z_max))
             .fold(0.0, f64::max);
         let grid = Grid::build(&segments, &circles);
+        let lengths = segments
+            .iter()
+            .map(|s| {
+                let e = sub(s.b, s.a);
+                e[0].hypot(e[1])
+            })
+            .collect();
         Ok(Self {
             segments,
+            lengths,
             circles,
             grid,
             people,
@@ -510,7 +520,13 @@ impl View<'_> {
             .grid
             .walk(origin, dir, max_distance, |items, t_exit| {
                 for &id in items {
-                    if let Some(h) = self.hit_item(id, origin, dir, max_distance)
+                    // The best hit so far, met again in a later cell, cannot
+                    // replace itself; nothing beyond it can replace it.
+                    if best.is_some_and(|b| b.primitive == id) {
+                        continue;
+                    }
+                    let bound = best.map_or(max_distance, |b| b.distance.min(max_distance));
+                    if let Some(h) = self.hit_item(id, origin, dir, bound)
                         && best.is_none_or(|b| h.distance < b.distance)
                         && accept(&h)
                     {
@@ -555,9 +571,11 @@ impl View<'_> {
             .grid
             .walk(origin, dir, max_distance, |items, t_exit| {
                 for &id in items {
-                    if let Some(h) = self.hit_item(id, origin, dir, max_distance)
-                        && h.distance <= stop
-                        && !out.iter().any(|o| o.primitive == id)
+                    // A primitive already hit (met again in a later cell)
+                    // would give the same hit; `stop <= max_distance`, so the
+                    // bound is the same test as `distance <= stop`.
+                    if !out.iter().any(|o| o.primitive == id)
+                        && let Some(h) = self.hit_item(id, origin, dir, stop)
                     {
                         if full(&h) {
                             stop = h.distance;
@@ -603,23 +621,38 @@ impl View<'_> {
             {
                 return None;
             }
-            hit_segment(s, origin, dir, max, id)
+            hit_segment(s, self.plan.lengths[id as usize], origin, dir, max, id)
         }
     }
 }
 
-fn hit_segment(s: &Segment, p: [f64; 2], d: [f64; 2], max: f64, id: u32) -> Option<Hit> {
+/// Where the ray from `p` along `d` meets segment `s` (of length `length`)
+/// within `max`.
+fn hit_segment(
+    s: &Segment,
+    length: f64,
+    p: [f64; 2],
+    d: [f64; 2],
+    max: f64,
+    id: u32,
+) -> Option<Hit> {
     let e = sub(s.b, s.a);
     let denom = cross(d, e);
     if denom.abs() < 1e-15 {
         return None;
     }
     let ap = sub(s.a, p);
-    let t = cross(ap, e) / denom;
+    let (t_num, f_num) = (cross(ap, e), cross(ap, d));
+    // Behind the ray or beside the segment's start: `t <= 0` or `f < 0`,
+    // known from the signs alone (the divisions below would say the same).
+    if !(t_num * denom > 0.0 && f_num * denom >= 0.0) {
+        return None;
+    }
+    let t = t_num / denom;
     if !(t > EPSILON && t <= max) {
         return None;
     }
-    let f = cross(ap, d) / denom;
+    let f = f_num / denom;
     if !(0.0..=1.0).contains(&f) {
         return None;
     }
@@ -636,7 +669,7 @@ fn hit_segment(s: &Segment, p: [f64; 2], d: [f64; 2], max: f64, id: u32) -> Opti
         z_min: s.z_min,
         z_max: s.z_max,
         material: s.material,
-        u: s.u0 + f * e[0].hypot(e[1]),
+        u: s.u0 + f * length,
         owner: s.owner,
         primitive: id,
         exiting,
@@ -915,18 +948,24 @@ fn finite(entity: &str, quantity: &'static str, value: f64) -> Result<(), SimErr
 pub struct RoomIndex {
     polygons: Vec<Vec<[f64; 2]>>,
     origin: [f64; 2],
-    cell: f64,
     nx: usize,
     ny: usize,
-    /// Per cell: the room index, [`NO_ROOM`] or [`MIXED`].
+    /// Per cell: the room index, [`NO_ROOM`], or `MIXED + k` for a cell
+    /// that needs exact tests against candidate list `k`.
     cells: Vec<u32>,
+    /// `starts[k]..starts[k + 1]` indexes `candidates` for candidate list `k`.
+    starts: Vec<u32>,
+    /// The rooms, in `world.rooms` order, whose bounding box meets a mixed
+    /// cell (no other room can contain a point of it).
+    candidates: Vec<u32>,
 }
 
 const NO_ROOM: u32 = u32::MAX;
-const MIXED: u32 = u32::MAX - 1;
+/// Cell values from here up name a candidate list.
+const MIXED: u32 = 1 << 31;
 
 impl RoomIndex {
-    /// Cell side of the raster, in metres.
+    /// Cell side of the raster, in metres (a power of two).
     const CELL: f64 = 0.25;
 
     /// The index of `world.rooms`.
@@ -944,22 +983,39 @@ impl RoomIndex {
             return Self {
                 polygons,
                 origin: [0.0, 0.0],
-                cell: Self::CELL,
+
                 nx: 0,
                 ny: 0,
                 cells: Vec::new(),
+                starts: vec![0],
+                candidates: Vec::new(),
             };
         }
+        let boxes: Vec<([f64; 2], [f64; 2])> = polygons
+            .iter()
+            .map(|poly| {
+                let mut lo = [f64::INFINITY; 2];
+                let mut hi = [f64::NEG_INFINITY; 2];
+                for p in poly {
+                    for i in 0..2 {
+                        lo[i] = lo[i].min(p[i]);
+                        hi[i] = hi[i].max(p[i]);
+                    }
+                }
+                (lo, hi)
+            })
+            .collect();
         let cell = Self::CELL;
         let nx = (((hi[0] - lo[0]) / cell).ceil() as usize).clamp(1, 1 << 13);
         let ny = (((hi[1] - lo[1]) / cell).ceil() as usize).clamp(1, 1 << 13);
         let mut index = Self {
             polygons,
             origin: lo,
-            cell,
             nx,
             ny,
             cells: Vec::with_capacity(nx * ny),
+            starts: vec![0],
+            candidates: Vec::new(),
         };
         for iy in 0..ny {
             for ix in 0..nx {
@@ -978,26 +1034,56 @@ impl RoomIndex {
                     index.polygons.iter().flatten().any(|v| {
                         v[0] >= x0 && v[0] <= x0 + cell && v[1] >= y0 && v[1] <= y0 + cell
                     });
-                index.cells.push(match (uniform && !crossed, first) {
+                let value = match (uniform && !crossed, first) {
                     (true, Some(r)) => r as u32,
                     (true, None) => NO_ROOM,
-                    _ => MIXED,
-                });
+                    _ => {
+                        // Rooms whose box meets the cell, grown by a margin so
+                        // that every point `room_at` files under it is inside.
+                        let m = 1e-6 * (1.0 + x0.abs().max(y0.abs()));
+                        let (c0, c1) = ([x0 - m, y0 - m], [x0 + cell + m, y0 + cell + m]);
+                        let list = index.starts.len() as u32 - 1;
+                        index.candidates.extend(
+                            boxes
+                                .iter()
+                                .enumerate()
+                                .filter(|(_, (lo, hi))| {
+                                    lo[0] <= c1[0]
+                                        && hi[0] >= c0[0]
+                                        && lo[1] <= c1[1]
+                                        && hi[1] >= c0[1]
+                                })
+                                .map(|(r, _)| r as u32),
+                        );
+                        index.starts.push(index.candidates.len() as u32);
+                        MIXED + list
+                    }
+                };
+                index.cells.push(value);
             }
         }
         index
     }
 
     /// The room containing `point`, the first in `world.rooms` order if rooms overlap.
+    #[inline]
     pub fn room_at(&self, point: [f64; 2]) -> Option<usize> {
-        let fx = (point[0] - self.origin[0]) / self.cell;
-        let fy = (point[1] - self.origin[1]) / self.cell;
+        // The cell is a power of two: multiplying by its inverse is dividing.
+        const INVERSE: f64 = 1.0 / RoomIndex::CELL;
+        let fx = (point[0] - self.origin[0]) * INVERSE;
+        let fy = (point[1] - self.origin[1]) * INVERSE;
         if !(fx >= 0.0 && fy >= 0.0) || fx >= self.nx as f64 || fy >= self.ny as f64 {
             return None;
         }
         match self.cells[fy as usize * self.nx + fx as usize] {
             NO_ROOM => None,
-            MIXED => self.exact(point),
+            v if v >= MIXED => {
+                let k = (v - MIXED) as usize;
+                self.candidates[self.starts[k] as usize..self.starts[k + 1] as usize]
+                    .iter()
+                    .map(|&r| r as usize)
+                    .find(|&r| point_in_polygon(point, &self.polygons[r]))
+            }
             r => Some(r as usize),
         }
     }

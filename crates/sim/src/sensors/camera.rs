@@ -194,15 +194,85 @@ fn donut_map(camera: &CameraConfig, donut: &DonutConfig) -> Vec<u32> {
     map
 }
 
+/// What one row of a ring column shows, for lighting rows in runs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Shows {
+    /// Its colour is already known (nothing, a cap of a solid, no room).
+    Done,
+    /// Hit `k` of the column's hits, a vertical surface (row height in `a`).
+    Surface(u32),
+    /// The floor (`true`) or ceiling of a room (plan point in `a`, `b`).
+    Plane(bool, u32),
+}
+
+/// Scratch rows of one column: two coordinates per row and the irradiance
+/// of a run of rows, channel by channel (so the lighting loops over rows
+/// with every light's arithmetic unchanged, several rows at once).
+struct RowBuffers {
+    a: Vec<f64>,
+    b: Vec<f64>,
+    e: [Vec<f64>; 3],
+    reflectance: Vec<[f64; 3]>,
+}
+
+impl RowBuffers {
+    fn new(h: usize) -> Self {
+        Self {
+            a: vec![0.0; h],
+            b: vec![0.0; h],
+            e: [vec![0.0; h], vec![0.0; h], vec![0.0; h]],
+            reflectance: vec![[0.0; 3]; h],
+        }
+    }
+
+    /// Rows `r0..r1` of `a`, and irradiance buffers for them.
+    fn run(&mut self, r0: usize, r1: usize) -> (&[f64], [&mut [f64]; 3]) {
+        let n = r1 - r0;
+        let [r, g, b] = &mut self.e;
+        (&self.a[r0..r1], [&mut r[..n], &mut g[..n], &mut b[..n]])
+    }
+
+    /// Rows `r0..r1` of `a` and `b`, and irradiance buffers for them.
+    fn run_xy(&mut self, r0: usize, r1: usize) -> (&[f64], &[f64], [&mut [f64]; 3]) {
+        let n = r1 - r0;
+        let [r, g, b] = &mut self.e;
+        (
+            &self.a[r0..r1],
+            &self.b[r0..r1],
+            [&mut r[..n], &mut g[..n], &mut b[..n]],
+        )
+    }
+
+    /// The irradiance of row `i` of the last run.
+    #[inline]
+    fn irradiance(&self, i: usize) -> [f64; 3] {
+        [self.e[0][i], self.e[1][i], self.e[2][i]]
+    }
+}
+
 /// A deviate of mean 0 and variance 1 for pixel channel `index` of a frame
 /// keyed `key`: the Irwin–Hall sum of four 16-bit uniforms from one 64-bit
 /// hash, centred and scaled (a close, bounded approximation to a Gaussian at
 /// about a fifth of the cost of Box–Muller; a frame draws 43,200 of them).
-#[inline]
+///
+/// `index` enters as `index * NOISE_STRIDE` (wrapping), which a caller may
+/// pass directly to [`noise_of_product`] (sums of such products are the
+/// products of sums, so a row of pixels needs additions only).
+#[cfg(test)]
 fn pixel_noise(key: u64, index: u64) -> f64 {
-    let h = mix64(key ^ index.wrapping_mul(0xd1b5_4a32_d192_ed03));
+    noise_of_product(key, index.wrapping_mul(NOISE_STRIDE))
+}
+
+/// The multiplier of the pixel index in [`pixel_noise`].
+const NOISE_STRIDE: u64 = 0xd1b5_4a32_d192_ed03;
+
+/// [`pixel_noise`] of the index whose product with [`NOISE_STRIDE`] is `product`.
+#[inline]
+fn noise_of_product(key: u64, product: u64) -> f64 {
+    let h = mix64(key ^ product);
     let sum = (h & 0xffff) + ((h >> 16) & 0xffff) + ((h >> 32) & 0xffff) + (h >> 48);
-    (sum as f64 / 65536.0 - 2.0) * 3f64.sqrt()
+    // `sum < 2^18`: through `u32` the conversion is exact and cheaper.
+    (f64::from(sum as u32) / 65536.0 - 2.0) * 3f64.sqrt()
 }
 
 impl SensorSuite {
@@ -223,7 +293,13 @@ impl SensorSuite {
     ///
     /// A point's linear colour is `exposure * reflectance * irradiance` (see
     /// [`super::shading::Lighting::irradiance`]), plus sensor noise of
-    /// `noise_sigma` per channel, clamped to 0..1 and encoded to sRGB.
+    /// `noise_sigma` per channel, clamped to 0..1 and encoded to sRGB. The
+    /// irradiance of walls, floors and ceilings is computed for runs of rows
+    /// that show the same surface at once, to a relative error below 1e-6
+    /// ([`super::shading::Lighting::wall_irradiance_rows`]; about two channels
+    /// in a million land one code away from the `f64` sum); caps of solids
+    /// take the `f64` sum.
+    #[inline(always)]
     pub(crate) fn render_ring(
         &self,
         config: &CameraConfig,
@@ -259,21 +335,36 @@ impl SensorSuite {
         let floor_terms = plane_terms(0.0, true);
         let ceiling_terms = plane_terms(ceiling, false);
         let mut wall_terms: Vec<WallTerm> = Vec::with_capacity(self.lighting.lights.len());
-        for (c, rel) in tables.columns.iter().enumerate() {
-            let mut wall_hit = usize::MAX;
-            let dir = [
-                cos_h * rel[0] - sin_h * rel[1],
-                sin_h * rel[0] + cos_h * rel[1],
-            ];
-            view.cast_all(origin, dir, self.reach, ceiling, &mut hits);
-            for (r, &t) in tables.slopes.iter().enumerate() {
+        // Per row, fixed for the frame: where the row's ray meets the floor
+        // or the ceiling (infinity for neither), and which it is.
+        let planes: Vec<(f64, bool)> = tables
+            .slopes
+            .iter()
+            .map(|&t| {
                 let d_floor = if t < 0.0 { cam_h / -t } else { f64::INFINITY };
                 let d_ceiling = if t > 0.0 {
                     (ceiling - cam_h).max(0.0) / t
                 } else {
                     f64::INFINITY
                 };
-                let d_plane = d_floor.min(d_ceiling);
+                (d_floor.min(d_ceiling), d_floor <= d_ceiling)
+            })
+            .collect();
+        // Per row of the current column: what it shows, the coordinates the
+        // lighting needs, and its linear colour.
+        let mut shows = vec![Shows::Done; h];
+        let mut rows = RowBuffers::new(h);
+        let mut linear = vec![[0.0f64; 3]; h];
+        let mut noise = vec![[0.0f64; 3]; h];
+        for (c, rel) in tables.columns.iter().enumerate() {
+            let dir = [
+                cos_h * rel[0] - sin_h * rel[1],
+                sin_h * rel[0] + cos_h * rel[1],
+            ];
+            view.cast_all(origin, dir, self.reach, ceiling, &mut hits);
+            // `wall_terms` belong to hit `wall_hit` of this column's `hits`.
+            let mut wall_hit = usize::MAX;
+            for (r, (&t, &(d_plane, floor))) in tables.slopes.iter().zip(&planes).enumerate() {
                 let surface = hits
                     .iter()
                     .enumerate()
@@ -282,17 +373,53 @@ impl SensorSuite {
                         let z = cam_h + hit.distance * t;
                         z >= hit.z_min && z <= hit.z_max
                     });
-                let linear = match surface {
+                shows[r] = match surface {
                     // Met from inside: the ray came in through the solid's top
                     // (looking down) or bottom (looking up).
                     Some((_, hit)) if hit.exiting && t != 0.0 => {
                         let z = if t < 0.0 { hit.z_max } else { hit.z_min };
                         let d = ((z - cam_h) / t).clamp(0.0, hit.distance);
                         let p = [origin[0] + dir[0] * d, origin[1] + dir[1] * d];
-                        self.shade_cap(hit, p, z, t < 0.0, state)
+                        linear[r] = self.shade_cap(hit, p, z, t < 0.0, state);
+                        Shows::Done
                     }
                     Some((k, hit)) => {
-                        if wall_hit != k {
+                        rows.a[r] = cam_h + hit.distance * t;
+                        Shows::Surface(k as u32)
+                    }
+                    None if d_plane.is_finite() => {
+                        let p = [origin[0] + dir[0] * d_plane, origin[1] + dir[1] * d_plane];
+                        match self.rooms.room_at(p).or(cam_room) {
+                            Some(room) => {
+                                rows.a[r] = p[0];
+                                rows.b[r] = p[1];
+                                Shows::Plane(floor, room as u32)
+                            }
+                            None => {
+                                linear[r] = [0.0; 3];
+                                Shows::Done
+                            }
+                        }
+                    }
+                    None => {
+                        linear[r] = [0.0; 3];
+                        Shows::Done
+                    }
+                };
+            }
+            // Light each run of rows showing the same surface together.
+            let mut r0 = 0;
+            while r0 < h {
+                let what = shows[r0];
+                let mut r1 = r0 + 1;
+                while r1 < h && shows[r1] == what {
+                    r1 += 1;
+                }
+                match what {
+                    Shows::Done => {}
+                    Shows::Surface(k) => {
+                        let hit = &hits[k as usize];
+                        if wall_hit != k as usize {
                             self.lighting.wall_terms(
                                 hit.point,
                                 hit.normal,
@@ -300,28 +427,80 @@ impl SensorSuite {
                                 &state.light_levels,
                                 &mut wall_terms,
                             );
-                            wall_hit = k;
+                            wall_hit = k as usize;
                         }
-                        self.shade_surface(hit, cam_h + hit.distance * t, &wall_terms)
+                        let (z, e) = rows.run(r0, r1);
+                        self.lighting.wall_irradiance_rows(&wall_terms, z, e);
+                        self.appearances[hit.material].reflectance_column(
+                            hit.u,
+                            &rows.a[r0..r1],
+                            &mut rows.reflectance,
+                        );
+                        for (i, lin) in linear[r0..r1].iter_mut().enumerate() {
+                            let reflectance = rows.reflectance[i];
+                            let e = rows.irradiance(i);
+                            *lin = [
+                                reflectance[0] * e[0],
+                                reflectance[1] * e[1],
+                                reflectance[2] * e[2],
+                            ];
+                        }
                     }
-                    None if d_plane.is_finite() => {
-                        let p = [origin[0] + dir[0] * d_plane, origin[1] + dir[1] * d_plane];
-                        let floor = d_floor <= d_ceiling;
-                        let terms = if floor { &floor_terms } else { &ceiling_terms };
-                        self.shade_plane(p, floor, ceiling, cam_room, terms)
+                    Shows::Plane(floor, room) => {
+                        let room = room as usize;
+                        let (floor_m, ceiling_m, _) = self.room_surfaces[room];
+                        let (material, z, terms) = if floor {
+                            (floor_m, 0.0, &floor_terms[room])
+                        } else {
+                            (ceiling_m, ceiling, &ceiling_terms[room])
+                        };
+                        let (x, y, e) = rows.run_xy(r0, r1);
+                        self.lighting.plane_irradiance_rows(terms, x, y, z, e);
+                        let appearance = &self.appearances[material];
+                        for (i, lin) in linear[r0..r1].iter_mut().enumerate() {
+                            let r = r0 + i;
+                            let reflectance = appearance.reflectance(rows.a[r], rows.b[r]);
+                            let e = rows.irradiance(i);
+                            *lin = [
+                                reflectance[0] * e[0],
+                                reflectance[1] * e[1],
+                                reflectance[2] * e[2],
+                            ];
+                        }
                     }
-                    None => [0.0; 3],
-                };
-                let index = r * w + c;
-                let mut out = [0u8; 3];
-                for ch in 0..3 {
-                    let mut v = config.exposure * linear[ch];
-                    if config.noise_sigma > 0.0 {
-                        v += config.noise_sigma * pixel_noise(key, (index * 3 + ch) as u64);
-                    }
-                    out[ch] = self.encoder.encode(v);
                 }
-                pixels[index] = out;
+                r0 = r1;
+            }
+            if config.noise_sigma > 0.0 {
+                // The column's noise first, in one tight loop (channel `ch`
+                // of row `r` is draw `(r * w + c) * 3 + ch`).
+                let sigma = config.noise_sigma;
+                let m = NOISE_STRIDE;
+                // `(r * w + c) * 3 * m`, row by row.
+                let step = ((3 * w) as u64).wrapping_mul(m);
+                let mut first = ((3 * c) as u64).wrapping_mul(m);
+                for n in noise.iter_mut() {
+                    *n = [
+                        sigma * noise_of_product(key, first),
+                        sigma * noise_of_product(key, first.wrapping_add(m)),
+                        sigma * noise_of_product(key, first.wrapping_add(m.wrapping_mul(2))),
+                    ];
+                    first = first.wrapping_add(step);
+                }
+            }
+            let exposure = config.exposure;
+            let encode = |v: f64, n: f64| {
+                // With the noise off, `n` is zero and not added.
+                let v = exposure * v;
+                self.encoder
+                    .encode(if config.noise_sigma > 0.0 { v + n } else { v })
+            };
+            for (r, (lin, n)) in linear.iter().zip(&noise).enumerate() {
+                pixels[r * w + c] = [
+                    encode(lin[0], n[0]),
+                    encode(lin[1], n[1]),
+                    encode(lin[2], n[2]),
+                ];
             }
         }
         Ring {
@@ -343,19 +522,6 @@ impl SensorSuite {
             (_, _, Some(c)) => &lighting.circle_lights[c],
             _ => &lighting.all_lights,
         }
-    }
-
-    /// Linear radiance of a wall, door, furniture or person at height `z`,
-    /// lit by `terms` (its [`super::shading::Lighting::wall_terms`]).
-    #[inline]
-    fn shade_surface(&self, hit: &Hit, z: f64, terms: &[WallTerm]) -> [f64; 3] {
-        let reflectance = self.appearances[hit.material].reflectance(hit.u, z);
-        let e = self.lighting.wall_irradiance(terms, z);
-        [
-            reflectance[0] * e[0],
-            reflectance[1] * e[1],
-            reflectance[2] * e[2],
-        ]
     }
 
     /// Linear radiance of the horizontal top (`top` true) or bottom of a
@@ -382,33 +548,34 @@ impl SensorSuite {
             reflectance[2] * e[2],
         ]
     }
+}
 
-    /// Linear radiance of the floor (`floor` true) or ceiling at plan point `p`,
-    /// lit by `terms` (per room, its [`super::shading::Lighting::plane_terms`]).
-    #[inline]
-    fn shade_plane(
-        &self,
-        p: [f64; 2],
-        floor: bool,
-        ceiling: f64,
-        cam_room: Option<usize>,
-        terms: &[Vec<PlaneTerm>],
-    ) -> [f64; 3] {
-        let Some(room) = self.rooms.room_at(p).or(cam_room) else {
-            return [0.0; 3];
-        };
-        let (floor_m, ceiling_m, _) = self.room_surfaces[room];
-        let (material, z) = if floor {
-            (floor_m, 0.0)
-        } else {
-            (ceiling_m, ceiling)
-        };
-        let reflectance = self.appearances[material].reflectance(p[0], p[1]);
-        let e = self.lighting.plane_irradiance(&terms[room], p, z);
-        [
-            reflectance[0] * e[0],
-            reflectance[1] * e[1],
-            reflectance[2] * e[2],
-        ]
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn pixel_noise_has_unit_variance_and_rows_add_up() {
+        // Irwin-Hall of four uniforms on 0..1 has mean 2 and variance 4/12,
+        // so centred and times sqrt(3) it has mean 0 and variance 1.
+        let n = 200_000;
+        let draws: Vec<f64> = (0..n).map(|i| pixel_noise(42, i)).collect();
+        let mean = draws.iter().sum::<f64>() / n as f64;
+        let var = draws.iter().map(|d| (d - mean) * (d - mean)).sum::<f64>() / n as f64;
+        assert!(mean.abs() < 0.01, "{mean}");
+        assert!((var - 1.0).abs() < 0.01, "{var}");
+        // Bounded by 2 sqrt(3).
+        assert!(draws.iter().all(|d| d.abs() <= 2.0 * 3f64.sqrt()));
+        // The incremental products are the direct ones.
+        let (w, c, r) = (360u64, 17u64, 23u64);
+        let step = (3 * w).wrapping_mul(NOISE_STRIDE);
+        let first = (3 * c)
+            .wrapping_mul(NOISE_STRIDE)
+            .wrapping_add(step.wrapping_mul(r));
+        let ch2 = first.wrapping_add(NOISE_STRIDE.wrapping_mul(2));
+        assert_eq!(
+            noise_of_product(9, ch2),
+            pixel_noise(9, (r * w + c) * 3 + 2)
+        );
     }
 }

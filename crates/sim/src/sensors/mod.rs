@@ -25,8 +25,11 @@
 //! - `SensorSuite::plan()` exposes the plan index (`geometry::Plan`), whose
 //!   `view(&state).cast_first(..)` your controller may use for range readings.
 //! - Added since the first commit: `SonarConfig::receive_radius`,
-//!   `Perturbation::AddPerson`, `SimError::SensorOff`, `Hit::exiting`.
+//!   `Perturbation::AddPerson`, `SimError::SensorOff`, `Hit::exiting`,
+//!   [`background::BackgroundSensing`] (what `simulate` senses stops with
+//!   while it drives).
 
+pub mod background;
 pub mod camera;
 pub mod compass;
 pub mod laser;
@@ -258,7 +261,35 @@ impl SensorSuite {
     /// Everything sensed at `pose` (the true pose, metres and radians) in
     /// `state`. All noise comes from `frame_seed` only, so frames can be
     /// rendered in parallel in any order with identical bits.
+    ///
+    /// On x86-64 processors with AVX2 the same code runs compiled for them
+    /// (wider vectors, inline rounding); every operation is an IEEE 754
+    /// basic operation or the same library call either way (no fused
+    /// multiply-adds), so the bits are the same on every processor.
     pub fn capture(&self, state: &WorldState, pose: Pose2, frame_seed: u64) -> Captured {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the processor has AVX2, checked just above.
+            return unsafe { self.capture_avx2(state, pose, frame_seed) };
+        }
+        self.capture_portable(state, pose, frame_seed)
+    }
+
+    /// [`SensorSuite::capture`] compiled for AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn capture_avx2(&self, state: &WorldState, pose: Pose2, frame_seed: u64) -> Captured {
+        self.capture_portable(state, pose, frame_seed)
+    }
+
+    /// [`SensorSuite::capture`] for any processor.
+    #[inline(always)]
+    pub(crate) fn capture_portable(
+        &self,
+        state: &WorldState,
+        pose: Pose2,
+        frame_seed: u64,
+    ) -> Captured {
         let mut master = ChaCha8Rng::seed_from_u64(frame_seed);
         let camera_key = master.next_u64();
         let sonar_seed = master.next_u64();
@@ -528,4 +559,30 @@ fn validate(config: &SensorConfig) -> Result<(), SimError> {
     )?;
     check("compass.bias", config.compass.bias, true, "a finite number")?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_avx2_build_gives_the_portable_bits() {
+        // `capture` takes the AVX2 build where the processor has it; the
+        // portable build must agree bit for bit (no fused multiply-adds,
+        // the same library calls).
+        for name in ["duckett-c", "ulrich-apartment"] {
+            let world = worlds::builtin::get(name).expect("built in");
+            let suite = SensorSuite::new(&world, &SensorConfig::default()).expect("builds");
+            let state = WorldState::at(&world, 5.0);
+            for k in 0..3 {
+                let pose = Pose2::new(1.0 + 0.5 * k as f64, 1.2, 0.7 * k as f64);
+                let seed = 11 + k as u64;
+                assert_eq!(
+                    suite.capture(&state, pose, seed),
+                    suite.capture_portable(&state, pose, seed),
+                    "{name}, pose {k}"
+                );
+            }
+        }
+    }
 }

@@ -31,14 +31,23 @@ pub fn linear_to_srgb(value: f64) -> u8 {
     (c * 255.0).round() as u8
 }
 
-/// A fast, exact sRGB encoder: thresholds between codes in linear light and
-/// a coarse table to start the search from.
+/// A fast, exact sRGB encoder: for each of `TABLE` even bins of linear
+/// light, the code at its start and the threshold (in linear light) above
+/// which the next code begins.
+///
+/// The code of a value is the number of thresholds at or below it. No bin
+/// holds more than one threshold (bins are `1 / 4096` wide; the closest
+/// thresholds, near black, are `1 / (255 * 12.92)`, about `1 / 3295`, apart;
+/// [`SrgbEncoder::new`] checks it), so a value's code is its bin's code plus
+/// one if it is at or above the next threshold: one look-up and one
+/// comparison, no loop to mispredict.
 #[derive(Clone, Debug)]
 pub struct SrgbEncoder {
-    /// `upper[k]`: the linear value at which code `k` gives way to `k + 1`.
-    upper: Vec<f64>,
-    /// Code for each of `TABLE` even steps of linear light.
-    coarse: Vec<u8>,
+    /// The code of the start `i / TABLE` of each bin.
+    coarse: Box<[u8; TABLE]>,
+    /// The threshold above that code, for each bin: the linear value at
+    /// which it gives way to the next (above 1 for code 255, never reached).
+    next: Box<[f64; TABLE]>,
 }
 
 const TABLE: usize = 4096;
@@ -53,31 +62,36 @@ impl SrgbEncoder {
                 ((c + 0.055) / 1.055).powf(2.4)
             }
         };
-        let upper: Vec<f64> = (0..256)
-            .map(|k| decode_continuous((k as f64 + 0.5) / 255.0))
-            .collect();
-        let coarse = (0..TABLE)
-            .map(|i| linear_to_srgb(i as f64 / TABLE as f64))
-            .collect();
-        Self { upper, coarse }
+        let upper: Box<[f64; 256]> = Box::new(std::array::from_fn(|k| {
+            decode_continuous((k as f64 + 0.5) / 255.0)
+        }));
+        let coarse: Box<[u8; TABLE]> = Box::new(std::array::from_fn(|i| {
+            let start = i as f64 / TABLE as f64;
+            let end = (i + 1) as f64 / TABLE as f64;
+            let code = upper.partition_point(|&u| u <= start);
+            // At most one threshold in the bin, as the look-up assumes.
+            let inside = upper.partition_point(|&u| u < end) - code;
+            assert!(inside <= 1, "sRGB bin {i} holds {inside} thresholds");
+            code as u8
+        }));
+        let next = Box::new(std::array::from_fn(|i| upper[coarse[i] as usize]));
+        Self { coarse, next }
     }
 
-    /// Same as [`linear_to_srgb`], faster.
+    /// Same as [`linear_to_srgb`], faster (values exactly on a threshold
+    /// between two codes, where rounding `powf` may differ in the last bit,
+    /// take the upper code). NaN encodes as 0.
     #[inline]
     pub fn encode(&self, value: f64) -> u8 {
+        // NaN encodes as 0 (`clamp` would keep it).
         let v = if value.is_nan() {
             0.0
         } else {
             value.clamp(0.0, 1.0)
         };
-        let mut k = self.coarse[((v * TABLE as f64) as usize).min(TABLE - 1)] as usize;
-        while k < 255 && v >= self.upper[k] {
-            k += 1;
-        }
-        while k > 0 && v < self.upper[k - 1] {
-            k -= 1;
-        }
-        k as u8
+        // `v * TABLE` is exact (a power of two), so the bin starts at or below `v`.
+        let bin = ((v * TABLE as f64) as u32).min(TABLE as u32 - 1);
+        self.coarse[bin as usize] + u8::from(v >= self.next[bin as usize])
     }
 }
 
@@ -117,7 +131,7 @@ const LATTICE_TABLE_MAX: usize = 1 << 22;
 impl LatticeTable {
     /// The value noise at `(x, y)` in lattice units, bit-identical to
     /// [`value_noise`]: table look-ups inside the box, hashes outside it.
-    #[inline]
+    #[inline(always)]
     fn noise(&self, x: f64, y: f64, seed: u64) -> f64 {
         let (fx, fy) = (x.floor(), y.floor());
         let (ix, iy) = (fx as i64, fy as i64);
@@ -285,6 +299,34 @@ impl Appearance {
         });
     }
 
+    /// [`Appearance::reflectance`] at `(u, v[i])` for each `i` (a run of
+    /// heights up one vertical line of a wall), into `out`, bit for bit; the
+    /// pattern is matched once and what depends on `u` alone is computed once.
+    #[inline(always)]
+    pub fn reflectance_column(&self, u: f64, v: &[f64], out: &mut [[f64; 3]]) {
+        let out = &mut out[..v.len()];
+        match &self.pattern {
+            Pattern::Plain => out.fill(self.base),
+            Pattern::Stripes(_, _, _, true) => out.fill(self.reflectance(u, 0.0)),
+            Pattern::Noise(scale, amplitude, seed) => {
+                let x = u / scale;
+                for (o, &vi) in out.iter_mut().zip(v) {
+                    let n = match &self.lattice {
+                        Some(table) => table.noise(x, vi / scale, *seed),
+                        None => value_noise(x, vi / scale, *seed),
+                    };
+                    let k = 1.0 + amplitude * (2.0 * n - 1.0);
+                    *o = self.base.map(|b| b * k);
+                }
+            }
+            _ => {
+                for (o, &vi) in out.iter_mut().zip(v) {
+                    *o = self.reflectance(u, vi);
+                }
+            }
+        }
+    }
+
     /// The reflectance at surface coordinates `(u, v)`, in metres: `u` along
     /// the surface, `v` up it (on floors and ceilings, plan `x` and `y`).
     ///
@@ -295,7 +337,7 @@ impl Appearance {
     ///   smoothly interpolated lattice value noise of period `scale`;
     /// - poster: its colour inside `offset..offset + width` by
     ///   `elevation..elevation + height`.
-    #[inline]
+    #[inline(always)]
     pub fn reflectance(&self, u: f64, v: f64) -> [f64; 3] {
         match &self.pattern {
             Pattern::Plain => self.base,
@@ -621,6 +663,110 @@ impl Lighting {
         e
     }
 
+    /// [`Lighting::wall_irradiance`] at each height of `z`, into `e` (one
+    /// slice per channel, as long as `z`), to a relative error below 1e-6:
+    /// each light's share is computed in `f32`, several heights at once
+    /// (the sum of the shares too; the ambient light is added to it in
+    /// `f64`, so with no light in `terms` the result is the ambient exactly).
+    /// Shares near a light (squared distance at most 1e-12 m²) are left out,
+    /// as in [`Lighting::irradiance`].
+    #[inline(always)]
+    pub fn wall_irradiance_rows(&self, terms: &[WallTerm], z: &[f64], e: [&mut [f64]; 3]) {
+        const CHUNK: usize = 64;
+        const LANES: usize = 8;
+        let [er, eg, eb] = e;
+        let n = z.len();
+        let (er, eg, eb) = (&mut er[..n], &mut eg[..n], &mut eb[..n]);
+        for start in (0..n).step_by(CHUNK) {
+            let m = CHUNK.min(n - start);
+            let mut zf = [0f32; CHUNK];
+            for (zf, &z) in zf.iter_mut().zip(&z[start..start + m]) {
+                *zf = z as f32;
+            }
+            let (mut sr, mut sg, mut sb) = ([0f32; CHUNK], [0f32; CHUNK], [0f32; CHUNK]);
+            for t in terms {
+                let (tz, h2, w) = (t.z as f32, t.h2 as f32, t.weight as f32);
+                let [pr, pg, pb] = t.power.map(|p| p as f32);
+                // Whole blocks of `LANES` (the rows past `m` are padding).
+                for b in (0..m).step_by(LANES) {
+                    for i in b..b + LANES {
+                        let dz = tz - zf[i];
+                        let d2 = h2 + dz * dz;
+                        let k = w / (d2 * d2.sqrt());
+                        let k = if d2 > 1e-12 { k } else { 0.0 };
+                        sr[i] += k * pr;
+                        sg[i] += k * pg;
+                        sb[i] += k * pb;
+                    }
+                }
+            }
+            for i in 0..m {
+                er[start + i] = self.ambient[0] + f64::from(sr[i]);
+                eg[start + i] = self.ambient[1] + f64::from(sg[i]);
+                eb[start + i] = self.ambient[2] + f64::from(sb[i]);
+            }
+        }
+    }
+
+    /// [`Lighting::plane_irradiance`] at the plan points `(x[i], y[i])` of
+    /// the plane at height `z`, into `e` (one slice per channel, as long as
+    /// `x`), to a relative error below 1e-6, in `f32` as
+    /// [`Lighting::wall_irradiance_rows`]; plan positions are taken relative
+    /// to the first point (in `f64`) so that their `f32` differences keep
+    /// their precision far from the world's origin.
+    #[inline(always)]
+    pub fn plane_irradiance_rows(
+        &self,
+        terms: &[PlaneTerm],
+        x: &[f64],
+        y: &[f64],
+        z: f64,
+        e: [&mut [f64]; 3],
+    ) {
+        const CHUNK: usize = 64;
+        const LANES: usize = 8;
+        let [er, eg, eb] = e;
+        let n = x.len();
+        let (y, er, eg, eb) = (&y[..n], &mut er[..n], &mut eg[..n], &mut eb[..n]);
+        let Some((&x0, &y0)) = x.first().zip(y.first()) else {
+            return;
+        };
+        for start in (0..n).step_by(CHUNK) {
+            let m = CHUNK.min(n - start);
+            let (mut xf, mut yf) = ([0f32; CHUNK], [0f32; CHUNK]);
+            for i in 0..m {
+                xf[i] = (x[start + i] - x0) as f32;
+                yf[i] = (y[start + i] - y0) as f32;
+            }
+            let (mut sr, mut sg, mut sb) = ([0f32; CHUNK], [0f32; CHUNK], [0f32; CHUNK]);
+            for t in terms {
+                let lx = (t.position[0] - x0) as f32;
+                let ly = (t.position[1] - y0) as f32;
+                let dz = (t.position[2] - z) as f32;
+                let dz2 = dz * dz;
+                let w = t.weight as f32;
+                let [pr, pg, pb] = t.power.map(|p| p as f32);
+                for b in (0..m).step_by(LANES) {
+                    for i in b..b + LANES {
+                        let dx = lx - xf[i];
+                        let dy = ly - yf[i];
+                        let d2 = dx * dx + dy * dy + dz2;
+                        let k = w / (d2 * d2.sqrt());
+                        let k = if d2 > 1e-12 { k } else { 0.0 };
+                        sr[i] += k * pr;
+                        sg[i] += k * pg;
+                        sb[i] += k * pb;
+                    }
+                }
+            }
+            for i in 0..m {
+                er[start + i] = self.ambient[0] + f64::from(sr[i]);
+                eg[start + i] = self.ambient[1] + f64::from(sg[i]);
+                eb[start + i] = self.ambient[2] + f64::from(sb[i]);
+            }
+        }
+    }
+
     /// The point-independent terms of [`Lighting::irradiance`] on the
     /// horizontal plane at height `z` facing up (`up`) or down, into `out`
     /// (cleared first).
@@ -674,5 +820,112 @@ impl Lighting {
             }
         }
         e
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn encoder_matches_the_transfer_function() {
+        let encoder = SrgbEncoder::new();
+        // A dense sweep of linear light, each value checked against the
+        // IEC 61966-2-1 formula (`linear_to_srgb`, computed with `powf`).
+        for i in 0..=200_000 {
+            let v = i as f64 / 200_000.0;
+            assert_eq!(encoder.encode(v), linear_to_srgb(v), "at {v}");
+        }
+        // Hand values: 0.5 linear is sRGB 0.7354 -> 187.5 ... rounds to 188;
+        // 0.0031308 linear is 0.0404 sRGB -> 10.31 -> 10.
+        assert_eq!(encoder.encode(0.5), 188);
+        assert_eq!(encoder.encode(0.003_130_8), 10);
+        assert_eq!(encoder.encode(-1.0), 0);
+        assert_eq!(encoder.encode(2.0), 255);
+        assert_eq!(encoder.encode(f64::NAN), 0);
+        // Either side of the threshold between codes 0 and 1: 0.5 / 255 sRGB
+        // is 0.5 / 255 / 12.92 = 1.517_63e-4 linear.
+        assert_eq!(encoder.encode(1.5176e-4), 0);
+        assert_eq!(encoder.encode(1.5177e-4), 1);
+    }
+
+    fn lighting() -> Lighting {
+        Lighting {
+            ambient: [0.1, 0.2, 0.05],
+            lights: vec![
+                PointLight {
+                    position: [1.0, 0.0, 2.5],
+                    power: [1.0, 0.9, 0.8],
+                },
+                PointLight {
+                    position: [4.0, 3.0, 2.0],
+                    power: [0.5, 0.5, 0.7],
+                },
+                PointLight {
+                    position: [0.0, 0.0, 1.0],
+                    power: [2.0, 2.0, 2.0],
+                },
+            ],
+            segment_lights: Vec::new(),
+            circle_lights: Vec::new(),
+            room_lights: Vec::new(),
+            all_lights: vec![0, 1, 2],
+        }
+    }
+
+    #[test]
+    fn row_lighting_is_the_point_lighting_to_1e_6() {
+        let l = lighting();
+        let levels = [1.0, 0.5, 0.0];
+        // A wall at the origin facing +x: light 0 is 1 m in front and 2.5 m
+        // up; at z = 2.5 its irradiance is 0.1 + 1 * 1 / 1^3 = 1.1 in red,
+        // plus light 1's (4 m in front, 3 m aside, 0.5 m down, at level 0.5).
+        let mut terms = Vec::new();
+        l.wall_terms([0.0, 0.0], [1.0, 0.0], &l.all_lights, &levels, &mut terms);
+        let z = [0.0, 0.7, 1.3, 2.5, 3.1];
+        let (mut r, mut g, mut b) = ([0.0; 5], [0.0; 5], [0.0; 5]);
+        l.wall_irradiance_rows(&terms, &z, [&mut r, &mut g, &mut b]);
+        let close = |got: [f64; 3], want: [f64; 3]| {
+            (0..3).all(|c| (got[c] - want[c]).abs() <= 1e-6 * want[c])
+        };
+        for (i, &zi) in z.iter().enumerate() {
+            let want = l.irradiance([0.0, 0.0, zi], [1.0, 0.0, 0.0], &l.all_lights, &levels);
+            assert!(close([r[i], g[i], b[i]], want), "z = {zi}: {want:?}");
+        }
+        let light_1 = 0.5 * 4.0 * 0.5 / (25.0f64 + 0.25).powf(1.5);
+        assert!((r[3] - (0.1 + 1.0 + light_1)).abs() < 1e-6, "{}", r[3]);
+
+        // The floor: light 0 straight above (1, 0) at 2.5 m gives
+        // 0.1 + 2.5 / 2.5^3 = 0.26 in red, plus light 1's share.
+        let mut terms = Vec::new();
+        l.plane_terms(0.0, true, &l.all_lights, &levels, &mut terms);
+        let (x, y) = ([1.0, 2.0, -3.0], [0.0, 1.5, 0.25]);
+        let (mut r, mut g, mut b) = ([0.0; 3], [0.0; 3], [0.0; 3]);
+        l.plane_irradiance_rows(&terms, &x, &y, 0.0, [&mut r, &mut g, &mut b]);
+        for i in 0..3 {
+            let want = l.irradiance([x[i], y[i], 0.0], [0.0, 0.0, 1.0], &l.all_lights, &levels);
+            assert!(close([r[i], g[i], b[i]], want), "point {i}: {want:?}");
+        }
+        let light_1 = 0.5 * 0.5 * 2.0 / (9.0f64 + 9.0 + 4.0).powf(1.5);
+        assert!((r[0] - (0.26 + light_1)).abs() < 1e-6, "{}", r[0]);
+        // Far from the world's origin the precision holds (positions are
+        // taken relative to the first point): the same floor point and light
+        // moved 10 km.
+        let mut far = l.clone();
+        for light in &mut far.lights {
+            light.position[0] += 1e4;
+            light.position[1] -= 1e4;
+        }
+        let mut terms = Vec::new();
+        far.plane_terms(0.0, true, &far.all_lights, &levels, &mut terms);
+        let (x, y) = ([1.0 + 1e4], [-1e4]);
+        let (mut r, mut g, mut b) = ([0.0], [0.0], [0.0]);
+        far.plane_irradiance_rows(&terms, &x, &y, 0.0, [&mut r, &mut g, &mut b]);
+        assert!((r[0] - (0.26 + light_1)).abs() < 1e-6, "{}", r[0]);
+        // No lights: the ambient light exactly.
+        let mut none = [[0.0; 5], [0.0; 5], [0.0; 5]];
+        let [a, b, c] = &mut none;
+        l.wall_irradiance_rows(&[], &z, [a, b, c]);
+        assert!(none[0].iter().all(|&v| v == 0.1) && none[2].iter().all(|&v| v == 0.05));
     }
 }
