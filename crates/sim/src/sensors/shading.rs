@@ -691,20 +691,23 @@ impl Lighting {
                 for b in (0..m).step_by(LANES) {
                     for i in b..b + LANES {
                         let dz = tz - zf[i];
-                        let d2 = h2 + dz * dz;
-                        let k = w / (d2 * d2.sqrt());
-                        let k = if d2 > 1e-12 { k } else { 0.0 };
+                        let k = falloff(w, h2 + dz * dz);
                         sr[i] += k * pr;
                         sg[i] += k * pg;
                         sb[i] += k * pb;
                     }
                 }
             }
-            for i in 0..m {
-                er[start + i] = self.ambient[0] + f64::from(sr[i]);
-                eg[start + i] = self.ambient[1] + f64::from(sg[i]);
-                eb[start + i] = self.ambient[2] + f64::from(sb[i]);
-            }
+            let range = start..start + m;
+            add_to_ambient(
+                self.ambient,
+                [&sr, &sg, &sb],
+                [
+                    &mut er[range.clone()],
+                    &mut eg[range.clone()],
+                    &mut eb[range],
+                ],
+            );
         }
     }
 
@@ -750,20 +753,23 @@ impl Lighting {
                     for i in b..b + LANES {
                         let dx = lx - xf[i];
                         let dy = ly - yf[i];
-                        let d2 = dx * dx + dy * dy + dz2;
-                        let k = w / (d2 * d2.sqrt());
-                        let k = if d2 > 1e-12 { k } else { 0.0 };
+                        let k = falloff(w, dx * dx + dy * dy + dz2);
                         sr[i] += k * pr;
                         sg[i] += k * pg;
                         sb[i] += k * pb;
                     }
                 }
             }
-            for i in 0..m {
-                er[start + i] = self.ambient[0] + f64::from(sr[i]);
-                eg[start + i] = self.ambient[1] + f64::from(sg[i]);
-                eb[start + i] = self.ambient[2] + f64::from(sb[i]);
-            }
+            let range = start..start + m;
+            add_to_ambient(
+                self.ambient,
+                [&sr, &sg, &sb],
+                [
+                    &mut er[range.clone()],
+                    &mut eg[range.clone()],
+                    &mut eb[range],
+                ],
+            );
         }
     }
 
@@ -820,6 +826,26 @@ impl Lighting {
             }
         }
         e
+    }
+}
+
+/// A point light's share at squared distance `d2` (square metres) for the
+/// weight `w` of [`Lighting::wall_irradiance_rows`] and
+/// [`Lighting::plane_irradiance_rows`]: `w / d^3`, zero at the light itself.
+#[inline(always)]
+fn falloff(w: f32, d2: f32) -> f32 {
+    let k = w / (d2 * d2.sqrt());
+    if d2 > 1e-12 { k } else { 0.0 }
+}
+
+/// `e[ch][i] = ambient[ch] + sums[ch][i]` for each channel, the `f32` light
+/// sums widened onto the `f64` ambient.
+#[inline(always)]
+fn add_to_ambient(ambient: [f64; 3], sums: [&[f32]; 3], e: [&mut [f64]; 3]) {
+    for ((e, sum), a) in e.into_iter().zip(sums).zip(ambient) {
+        for (e, &v) in e.iter_mut().zip(sum) {
+            *e = a + f64::from(v);
+        }
     }
 }
 
