@@ -12,11 +12,12 @@
 //!
 //! Everything runs on one thread.
 
-#[path = "../tests/common/lcg.rs"]
-mod lcg;
+#[path = "../tests/common/mod.rs"]
+mod common;
 
+use common::jeffrey_match_data;
+use common::lcg::Lcg32;
 use criterion::{Criterion, criterion_group, criterion_main};
-use lcg::Lcg32;
 use perception::Ring;
 use perception::histogram::{BandHistogramParameters, BandHistograms, band_histograms};
 use perception::ulrich::JeffreyIndex;
@@ -33,28 +34,6 @@ fn noise_ring(width: usize, height: usize) -> Ring {
         height,
         pixels,
     }
-}
-
-/// `jeffrey_match.make_data(n)` (see `tests/colour_peers.rs`).
-fn jeffrey_data(n: usize) -> (BandHistograms, Vec<BandHistograms>) {
-    let mut rng = Lcg32::new(2);
-    let mut image = || {
-        let mut values = Vec::with_capacity(6 * 256);
-        for _ in 0..6 {
-            let band: Vec<f64> = (0..256)
-                .map(|_| {
-                    let u = rng.next_f64();
-                    if u < 0.2 { 0.0 } else { u.powi(4) }
-                })
-                .collect();
-            let sum: f64 = band.iter().sum();
-            values.extend(band.iter().map(|v| v / sum));
-        }
-        BandHistograms::from_values(256, values).expect("6 x 256")
-    };
-    let query = image();
-    let refs = (0..n).map(|_| image()).collect();
-    (query, refs)
 }
 
 fn histograms(c: &mut Criterion) {
@@ -74,7 +53,7 @@ fn histograms(c: &mut Criterion) {
 }
 
 fn jeffrey(c: &mut Criterion) {
-    let (query, refs) = jeffrey_data(1000);
+    let (query, refs) = jeffrey_match_data(1000);
     let mut group = c.benchmark_group("jeffrey_nearest_per_band");
     for n in [100, 1000] {
         let index = JeffreyIndex::new(&refs[..n]).expect("same bins");

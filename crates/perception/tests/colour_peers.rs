@@ -4,13 +4,12 @@
 
 mod common;
 
+use common::jeffrey_match_data;
 use common::lcg::Lcg32;
 use perception::Ring;
 use perception::colour;
 use perception::dissimilarity::jeffrey_divergence;
-use perception::histogram::{
-    BandHistogramParameters, BandHistograms, BandSet, band_counts, band_histograms,
-};
+use perception::histogram::{BandHistogramParameters, BandSet, band_counts, band_histograms};
 use perception::ulrich::JeffreyIndex;
 
 /// `hist_build.make_image()`: a 720 × 40 ring filled row-major (row, column,
@@ -86,30 +85,6 @@ fn filtered_histograms_equal_hist_build_refs() {
         let v = h.band(band)[128];
         assert!((v - r).abs() < 6e-10, "band {band}: {v} vs {r}");
     }
-}
-
-/// `jeffrey_match.make_data(n)`: `Lcg32(seed=2)`, the query's 6 × 256 values,
-/// then reference 0's bands 0..5, reference 1's, …; each value `u = next_f64()`,
-/// `v = 0 if u < 0.2 else u⁴`; every band divided by its sum.
-pub fn jeffrey_match_data(n: usize) -> (BandHistograms, Vec<BandHistograms>) {
-    let mut rng = Lcg32::new(2);
-    let mut image = || {
-        let mut values = Vec::with_capacity(6 * 256);
-        for _ in 0..6 {
-            let band: Vec<f64> = (0..256)
-                .map(|_| {
-                    let u = rng.next_f64();
-                    if u < 0.2 { 0.0 } else { u.powi(4) }
-                })
-                .collect();
-            let sum: f64 = band.iter().sum();
-            values.extend(band.iter().map(|v| v / sum));
-        }
-        BandHistograms::from_values(256, values).expect("6 x 256")
-    };
-    let query = image();
-    let refs = (0..n).map(|_| image()).collect();
-    (query, refs)
 }
 
 #[test]
