@@ -19,7 +19,7 @@ use common::jeffrey_match_data;
 use common::lcg::Lcg32;
 use criterion::{Criterion, criterion_group, criterion_main};
 use perception::Ring;
-use perception::histogram::{BandHistogramParameters, BandHistograms, band_histograms};
+use perception::histogram::{BandHistogramParameters, band_histograms};
 use perception::ulrich::JeffreyIndex;
 use std::hint::black_box;
 
