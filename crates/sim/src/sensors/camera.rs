@@ -27,7 +27,8 @@ pub struct CameraConfig {
     pub exposure: f64,
     /// Standard deviation of the sensor's additive noise, per pixel and
     /// channel, in linear light (0..1 of full scale) (default 0.01; 0
-    /// switches it off).
+    /// switches it off). A Gaussian quantised to 4,096 equally likely levels,
+    /// independent per channel (see `pixel_noise` in this module's source).
     pub noise_sigma: f64,
     /// The donut image a catadioptric camera gives, or `None` for none
     /// (default a 256 x 256 donut).
@@ -250,29 +251,121 @@ impl RowBuffers {
     }
 }
 
-/// A deviate of mean 0 and variance 1 for pixel channel `index` of a frame
-/// keyed `key`: the Irwin–Hall sum of four 16-bit uniforms from one 64-bit
-/// hash, centred and scaled (a close, bounded approximation to a Gaussian at
-/// about a fifth of the cost of Box–Muller; a frame draws 43,200 of them).
+/// Three independent deviates of mean 0 and variance 1, one per channel of
+/// pixel `index` of a frame keyed `key`: one 64-bit hash of the key and the
+/// pixel, whose bits `0..12`, `21..33` and `42..54` each pick one of the
+/// [`NOISE_LEVELS`] entries of [`gaussian_table`].
+///
+/// The distribution is a Gaussian quantised to its `NOISE_LEVELS` equally
+/// likely mid-quantiles `Φ⁻¹((i + ½) / NOISE_LEVELS)`, rescaled so that its
+/// variance is exactly 1 (the mid-quantiles alone have variance about
+/// 0.9985); it is symmetric, so its mean is exactly 0, and its tails reach
+/// about 3.7 standard deviations (the earlier four-uniform Irwin–Hall sum
+/// stopped at 3.46). One hash per pixel instead of one per channel.
 ///
 /// `index` enters as `index * NOISE_STRIDE` (wrapping), which a caller may
 /// pass directly to [`noise_of_product`] (sums of such products are the
 /// products of sums, so a row of pixels needs additions only).
 #[cfg(test)]
-fn pixel_noise(key: u64, index: u64) -> f64 {
-    noise_of_product(key, index.wrapping_mul(NOISE_STRIDE))
+fn pixel_noise(table: &GaussianTable, key: u64, index: u64) -> [f64; 3] {
+    noise_of_product(table, key, index.wrapping_mul(NOISE_STRIDE))
 }
 
 /// The multiplier of the pixel index in [`pixel_noise`].
 const NOISE_STRIDE: u64 = 0xd1b5_4a32_d192_ed03;
 
-/// [`pixel_noise`] of the index whose product with [`NOISE_STRIDE`] is `product`.
+/// The number of levels of the quantised Gaussian of [`pixel_noise`].
+pub(crate) const NOISE_LEVELS: usize = 4096;
+
+/// The levels of the quantised Gaussian of [`pixel_noise`], in increasing order.
+pub(crate) type GaussianTable = [f32; NOISE_LEVELS];
+
+/// [`pixel_noise`] of the pixel whose index times [`NOISE_STRIDE`] is `product`.
 #[inline]
-fn noise_of_product(key: u64, product: u64) -> f64 {
+fn noise_of_product(table: &GaussianTable, key: u64, product: u64) -> [f64; 3] {
     let h = mix64(key ^ product);
-    let sum = (h & 0xffff) + ((h >> 16) & 0xffff) + ((h >> 32) & 0xffff) + (h >> 48);
-    // `sum < 2^18`: through `u32` the conversion is exact and cheaper.
-    (f64::from(sum as u32) / 65536.0 - 2.0) * 3f64.sqrt()
+    let mask = NOISE_LEVELS as u64 - 1;
+    [
+        f64::from(table[(h & mask) as usize]),
+        f64::from(table[((h >> 21) & mask) as usize]),
+        f64::from(table[((h >> 42) & mask) as usize]),
+    ]
+}
+
+/// The standard normal quantile function `Φ⁻¹(p)` for `0 < p < 1`, by
+/// Acklam's rational approximation (relative error below 1.2e-9, ample for
+/// noise levels stored as `f32`). Written here rather than taken from a
+/// statistics crate: the table of [`gaussian_table`] is its only use.
+fn normal_quantile(p: f64) -> f64 {
+    const A: [f64; 6] = [
+        -3.969_683_028_665_376e1,
+        2.209_460_984_245_205e2,
+        -2.759_285_104_469_687e2,
+        1.383_577_518_672_69e2,
+        -3.066_479_806_614_716e1,
+        2.506_628_277_459_239,
+    ];
+    const B: [f64; 5] = [
+        -5.447_609_879_822_406e1,
+        1.615_858_368_580_409e2,
+        -1.556_989_798_598_866e2,
+        6.680_131_188_771_972e1,
+        -1.328_068_155_288_572e1,
+    ];
+    const C: [f64; 6] = [
+        -7.784_894_002_430_293e-3,
+        -3.223_964_580_411_365e-1,
+        -2.400_758_277_161_838,
+        -2.549_732_539_343_734,
+        4.374_664_141_464_968,
+        2.938_163_982_698_783,
+    ];
+    const D: [f64; 4] = [
+        7.784_695_709_041_462e-3,
+        3.224_671_290_700_398e-1,
+        2.445_134_137_142_996,
+        3.754_408_661_907_416,
+    ];
+    const P_LOW: f64 = 0.02425;
+    let tail = |q: f64| {
+        (((((C[0] * q + C[1]) * q + C[2]) * q + C[3]) * q + C[4]) * q + C[5])
+            / ((((D[0] * q + D[1]) * q + D[2]) * q + D[3]) * q + 1.0)
+    };
+    if p < P_LOW {
+        tail((-2.0 * p.ln()).sqrt())
+    } else if p > 1.0 - P_LOW {
+        -tail((-2.0 * (1.0 - p).ln()).sqrt())
+    } else {
+        let q = p - 0.5;
+        let r = q * q;
+        (((((A[0] * r + A[1]) * r + A[2]) * r + A[3]) * r + A[4]) * r + A[5]) * q
+            / (((((B[0] * r + B[1]) * r + B[2]) * r + B[3]) * r + B[4]) * r + 1.0)
+    }
+}
+
+/// The levels of the quantised Gaussian of [`pixel_noise`]: the
+/// mid-quantiles of the standard normal, mirrored so the table is exactly
+/// symmetric, scaled to variance 1 (computed once, in `f64`).
+pub(crate) fn gaussian_table() -> &'static GaussianTable {
+    static TABLE: std::sync::LazyLock<Box<GaussianTable>> = std::sync::LazyLock::new(|| {
+        let half = NOISE_LEVELS / 2;
+        // The upper half, `Φ⁻¹((half + i + ½) / NOISE_LEVELS)`.
+        let upper: Vec<f64> = (0..half)
+            .map(|i| {
+                normal_quantile((half + i) as f64 / NOISE_LEVELS as f64 + 0.5 / NOISE_LEVELS as f64)
+            })
+            .collect();
+        let variance = upper.iter().map(|z| z * z).sum::<f64>() / half as f64;
+        let scale = variance.sqrt().recip();
+        Box::new(std::array::from_fn(|i| {
+            if i < half {
+                -(upper[half - 1 - i] * scale) as f32
+            } else {
+                (upper[i - half] * scale) as f32
+            }
+        }))
+    });
+    &TABLE
 }
 
 impl SensorSuite {
@@ -356,6 +449,7 @@ impl SensorSuite {
         let mut rows = RowBuffers::new(h);
         let mut linear = vec![[0.0f64; 3]; h];
         let mut noise = vec![[0.0f64; 3]; h];
+        let table = gaussian_table();
         for (c, rel) in tables.columns.iter().enumerate() {
             let dir = [
                 cos_h * rel[0] - sin_h * rel[1],
@@ -472,20 +566,17 @@ impl SensorSuite {
                 r0 = r1;
             }
             if config.noise_sigma > 0.0 {
-                // The column's noise first, in one tight loop (channel `ch`
-                // of row `r` is draw `(r * w + c) * 3 + ch`).
+                // The column's noise first, in one tight loop (pixel `(r, c)`
+                // is draw `r * w + c`).
                 let sigma = config.noise_sigma;
                 let m = NOISE_STRIDE;
-                // `(r * w + c) * 3 * m`, row by row.
-                let step = ((3 * w) as u64).wrapping_mul(m);
-                let mut first = ((3 * c) as u64).wrapping_mul(m);
+                // `(r * w + c) * m`, row by row.
+                let step = (w as u64).wrapping_mul(m);
+                let mut product = (c as u64).wrapping_mul(m);
                 for n in noise.iter_mut() {
-                    *n = [
-                        sigma * noise_of_product(key, first),
-                        sigma * noise_of_product(key, first.wrapping_add(m)),
-                        sigma * noise_of_product(key, first.wrapping_add(m.wrapping_mul(2))),
-                    ];
-                    first = first.wrapping_add(step);
+                    let [n0, n1, n2] = noise_of_product(table, key, product);
+                    *n = [sigma * n0, sigma * n1, sigma * n2];
+                    product = product.wrapping_add(step);
                 }
             }
             let exposure = config.exposure;
@@ -555,27 +646,77 @@ mod tests {
     use super::*;
 
     #[test]
-    fn pixel_noise_has_unit_variance_and_rows_add_up() {
-        // Irwin-Hall of four uniforms on 0..1 has mean 2 and variance 4/12,
-        // so centred and times sqrt(3) it has mean 0 and variance 1.
-        let n = 200_000;
-        let draws: Vec<f64> = (0..n).map(|i| pixel_noise(42, i)).collect();
-        let mean = draws.iter().sum::<f64>() / n as f64;
-        let var = draws.iter().map(|d| (d - mean) * (d - mean)).sum::<f64>() / n as f64;
-        assert!(mean.abs() < 0.01, "{mean}");
-        assert!((var - 1.0).abs() < 0.01, "{var}");
-        // Bounded by 2 sqrt(3).
-        assert!(draws.iter().all(|d| d.abs() <= 2.0 * 3f64.sqrt()));
+    fn normal_quantile_matches_tabulated_values() {
+        // Standard normal table values: Φ(1.959964) = 0.975,
+        // Φ(-3.090232) = 0.001, Φ(1) = 0.8413447, Φ(0) = 0.5.
+        for (p, z) in [
+            (0.975, 1.959_964),
+            (0.001, -3.090_232),
+            (0.841_344_7, 1.0),
+            (0.5, 0.0),
+            (1.0 - 0.001, 3.090_232),
+        ] {
+            let q = normal_quantile(p);
+            assert!((q - z).abs() < 2e-6, "Φ⁻¹({p}) = {q}, not {z}");
+        }
+    }
+
+    #[test]
+    fn gaussian_table_is_symmetric_with_unit_variance() {
+        let t = gaussian_table();
+        assert!(t.windows(2).all(|w| w[0] < w[1]));
+        for i in 0..NOISE_LEVELS {
+            assert_eq!(t[i], -t[NOISE_LEVELS - 1 - i]);
+        }
+        let var = t.iter().map(|&z| f64::from(z).powi(2)).sum::<f64>() / NOISE_LEVELS as f64;
+        // Exactly 1 up to the f32 rounding of the levels (relative 6e-8 each).
+        assert!((var - 1.0).abs() < 1e-6, "{var}");
+        // The top level is Φ⁻¹(1 - 0.5 / 4096) = Φ⁻¹(0.99987793) ≈ 3.668, a
+        // little larger after rescaling (the unscaled variance is below 1).
+        let top = f64::from(t[NOISE_LEVELS - 1]);
+        assert!(top > 3.668 && top < 3.68, "{top}");
+    }
+
+    #[test]
+    fn pixel_noise_has_the_configured_sigma_and_rows_add_up() {
+        // With the default sigma 0.01, 100,000 pixels give 100,000 draws
+        // per channel. The sample mean's standard error is
+        // sigma / sqrt(1e5) = 3.2e-5: allow 2e-4 (over 6 standard errors).
+        // The sample variance's relative standard error is sqrt(2 / 1e5) =
+        // 0.45 %, so the standard deviation's is 0.22 % of sigma: allow 2 %.
+        let sigma = CameraConfig::default().noise_sigma;
+        assert_eq!(sigma, 0.01);
+        let table = gaussian_table();
+        let n = 100_000u64;
+        let draws: Vec<[f64; 3]> = (0..n)
+            .map(|i| pixel_noise(table, 42, i).map(|d| sigma * d))
+            .collect();
+        for ch in 0..3 {
+            let mean = draws.iter().map(|d| d[ch]).sum::<f64>() / n as f64;
+            let var = draws.iter().map(|d| (d[ch] - mean).powi(2)).sum::<f64>() / n as f64;
+            assert!(mean.abs() < 2e-4, "channel {ch}: mean {mean}");
+            let sd = var.sqrt();
+            assert!((sd - sigma).abs() < 0.02 * sigma, "channel {ch}: sd {sd}");
+            // Beyond the old Irwin-Hall bound of 3.46 sigma: about
+            // 2 x 0.00027 of draws, i.e. some tens of the 1e5.
+            let far = draws.iter().filter(|d| d[ch].abs() > 3.47 * sigma).count();
+            assert!(far > 10, "channel {ch}: {far} draws beyond 3.47 sigma");
+        }
+        // Channels of a pixel are uncorrelated: the correlation's standard
+        // error is 1 / sqrt(1e5) = 0.0032; allow 0.02.
+        for (a, b) in [(0, 1), (1, 2), (0, 2)] {
+            let corr = draws.iter().map(|d| d[a] * d[b]).sum::<f64>() / n as f64 / (sigma * sigma);
+            assert!(corr.abs() < 0.02, "channels {a}, {b}: correlation {corr}");
+        }
         // The incremental products are the direct ones.
         let (w, c, r) = (360u64, 17u64, 23u64);
-        let step = (3 * w).wrapping_mul(NOISE_STRIDE);
-        let first = (3 * c)
+        let step = w.wrapping_mul(NOISE_STRIDE);
+        let product = c
             .wrapping_mul(NOISE_STRIDE)
             .wrapping_add(step.wrapping_mul(r));
-        let ch2 = first.wrapping_add(NOISE_STRIDE.wrapping_mul(2));
         assert_eq!(
-            noise_of_product(9, ch2),
-            pixel_noise(9, (r * w + c) * 3 + 2)
+            noise_of_product(table, 9, product),
+            pixel_noise(table, 9, r * w + c)
         );
     }
 }
