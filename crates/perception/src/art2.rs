@@ -72,7 +72,7 @@
 use crate::calibration::Tunable;
 use crate::observation::{Observation, TrainingRun};
 use crate::recogniser::{Recogniser, RecogniserError, Response, Status};
-use crate::sonar_input::{dot, observation_input};
+use crate::sonar_input::{dot, observation_input, training_inputs};
 use serde::{Deserialize, Serialize};
 
 const NAME: &str = "ART2";
@@ -524,13 +524,7 @@ impl Recogniser for Art2 {
     }
 
     fn learn(&mut self, training: &TrainingRun) -> Result<(), RecogniserError> {
-        let mut inputs = Vec::with_capacity(training.frames.len());
-        let mut dimension = None;
-        for (i, frame) in training.frames.iter().enumerate() {
-            let v = observation_input(NAME, &frame.observation, i, dimension, true)?;
-            dimension = Some(v.len());
-            inputs.push(v);
-        }
+        let inputs = training_inputs(NAME, training)?;
         self.learn_vectors(&inputs).map(|_| ())
     }
 

@@ -66,7 +66,7 @@
 use crate::calibration::Tunable;
 use crate::observation::{Observation, TrainingRun};
 use crate::recogniser::{Recogniser, RecogniserError, Response, Status};
-use crate::sonar_input::{dot, observation_input, squared_distance};
+use crate::sonar_input::{dot, observation_input, squared_distance, training_inputs};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
@@ -520,13 +520,7 @@ impl Recogniser for GrowingCellStructures {
     }
 
     fn learn(&mut self, training: &TrainingRun) -> Result<(), RecogniserError> {
-        let mut inputs = Vec::with_capacity(training.frames.len());
-        let mut dimension = None;
-        for (i, frame) in training.frames.iter().enumerate() {
-            let v = observation_input(NAME, &frame.observation, i, dimension, true)?;
-            dimension = Some(v.len());
-            inputs.push(v);
-        }
+        let inputs = training_inputs(NAME, training)?;
         self.learn_vectors(&inputs)
     }
 

@@ -45,7 +45,7 @@
 use crate::calibration::Tunable;
 use crate::observation::{Observation, TrainingRun};
 use crate::occupancy::{GridScratch, OccupancyGrid, OccupancyGridBuilder, OccupancyGridConfig};
-use crate::recogniser::{Recogniser, RecogniserError, Response, Status};
+use crate::recogniser::{Recogniser, RecogniserError, Response, Status, require_sonar};
 use serde::{Deserialize, Serialize};
 
 const NAME: &str = "occupancy histogram matching";
@@ -455,14 +455,7 @@ pub(crate) fn observation_grid(
     grid: &mut OccupancyGrid,
     scratch: &mut GridScratch,
 ) -> Result<(), RecogniserError> {
-    let scan = observation
-        .sonar
-        .as_ref()
-        .ok_or(RecogniserError::MissingSensor {
-            recogniser,
-            sensor: "sonar",
-            frame,
-        })?;
+    let scan = require_sonar(recogniser, observation, frame)?;
     builder.build_into(scan, grid, scratch).map_err(|e| {
         if training {
             RecogniserError::BadTraining {

@@ -1,6 +1,6 @@
 //! The one interface every place recogniser offers the scenario runner.
 
-use crate::observation::{Observation, TrainingRun};
+use crate::observation::{Observation, Ring, SonarScan, TrainingRun};
 use serde::{Deserialize, Serialize};
 
 /// How sure a recogniser is of a response (Ulrich & Nourbakhsh, section 4.4,
@@ -114,4 +114,38 @@ pub trait Recogniser {
     /// The number of distinct responses the recogniser can give after learning
     /// (N_R in Duckett & Nehmzow, section "Experimental Results").
     fn response_count(&self) -> usize;
+}
+
+/// `observation`'s panoramic ring, or [`RecogniserError::MissingSensor`]
+/// naming `recogniser` and `frame` when the camera was off.
+pub fn require_ring<'o>(
+    recogniser: &'static str,
+    observation: &'o Observation,
+    frame: usize,
+) -> Result<&'o Ring, RecogniserError> {
+    observation
+        .ring
+        .as_ref()
+        .ok_or(RecogniserError::MissingSensor {
+            recogniser,
+            sensor: "ring",
+            frame,
+        })
+}
+
+/// `observation`'s sonar scan, or [`RecogniserError::MissingSensor`] naming
+/// `recogniser` and `frame` when the sonar was off.
+pub fn require_sonar<'o>(
+    recogniser: &'static str,
+    observation: &'o Observation,
+    frame: usize,
+) -> Result<&'o SonarScan, RecogniserError> {
+    observation
+        .sonar
+        .as_ref()
+        .ok_or(RecogniserError::MissingSensor {
+            recogniser,
+            sensor: "sonar",
+            frame,
+        })
 }

@@ -21,8 +21,8 @@
 //!   a scan with no readings, and a scan whose ranges are all zero (no
 //!   direction to normalise) are errors, never silently repaired.
 
-use crate::observation::{Observation, SonarScan};
-use crate::recogniser::RecogniserError;
+use crate::observation::{Observation, SonarScan, TrainingRun};
+use crate::recogniser::{RecogniserError, require_sonar};
 
 /// What is wrong with a sonar scan as classifier input.
 #[derive(Debug, thiserror::Error, PartialEq)]
@@ -143,7 +143,7 @@ pub(crate) fn nearest_pattern_response(
 /// [`RecogniserError::BadTraining`] when the run has no frames.
 pub(crate) fn require_frames(
     recogniser: &'static str,
-    training: &crate::observation::TrainingRun,
+    training: &TrainingRun,
 ) -> Result<(), RecogniserError> {
     if training.frames.is_empty() {
         return Err(RecogniserError::BadTraining {
@@ -182,6 +182,26 @@ pub(crate) fn common_dimension(
     Ok(m)
 }
 
+/// The input vectors of every frame of `training`, all of one dimension, with
+/// errors in the recogniser's terms (see [`observation_input`]).
+pub(crate) fn training_inputs(
+    recogniser: &'static str,
+    training: &TrainingRun,
+) -> Result<Vec<Vec<f64>>, RecogniserError> {
+    let mut inputs: Vec<Vec<f64>> = Vec::with_capacity(training.frames.len());
+    for (i, frame) in training.frames.iter().enumerate() {
+        let dimension = inputs.first().map(Vec::len);
+        inputs.push(observation_input(
+            recogniser,
+            &frame.observation,
+            i,
+            dimension,
+            true,
+        )?);
+    }
+    Ok(inputs)
+}
+
 /// The input vector of one observation, with errors in the recogniser's terms.
 ///
 /// `dimension` is the number of readings learned (`None` while learning the
@@ -196,14 +216,7 @@ pub(crate) fn observation_input(
     dimension: Option<usize>,
     training: bool,
 ) -> Result<Vec<f64>, RecogniserError> {
-    let scan = observation
-        .sonar
-        .as_ref()
-        .ok_or(RecogniserError::MissingSensor {
-            recogniser,
-            sensor: "sonar",
-            frame,
-        })?;
+    let scan = require_sonar(recogniser, observation, frame)?;
     let bad = |reason: String| {
         if training {
             RecogniserError::BadTraining {

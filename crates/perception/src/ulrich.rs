@@ -36,7 +36,7 @@ use crate::histogram::{
     BANDS, BandHistogramParameters, BandHistograms, HistogramError, band_histograms,
 };
 use crate::observation::{Frame, Locations, Observation, TrainingRun};
-use crate::recogniser::{Recogniser, RecogniserError, Response, Status};
+use crate::recogniser::{Recogniser, RecogniserError, Response, Status, require_ring};
 use serde::{Deserialize, Serialize};
 
 const NAME: &str = "appearance-based place recognition";
@@ -235,14 +235,7 @@ impl UlrichClassifier {
         observation: &Observation,
         frame: usize,
     ) -> Result<BandHistograms, RecogniserError> {
-        let ring = observation
-            .ring
-            .as_ref()
-            .ok_or(RecogniserError::MissingSensor {
-                recogniser: NAME,
-                sensor: "ring",
-                frame,
-            })?;
+        let ring = require_ring(NAME, observation, frame)?;
         band_histograms(ring, &self.parameters.histogram).map_err(|e| histogram_error(e, frame))
     }
 
@@ -506,15 +499,7 @@ impl Recogniser for UlrichClassifier {
                     ),
                 });
             }
-            let ring = f
-                .observation
-                .ring
-                .as_ref()
-                .ok_or(RecogniserError::MissingSensor {
-                    recogniser: NAME,
-                    sensor: "ring",
-                    frame: i,
-                })?;
+            let ring = require_ring(NAME, &f.observation, i)?;
             let h = band_histograms(ring, &self.parameters.histogram).map_err(|e| {
                 RecogniserError::BadTraining {
                     recogniser: NAME,

@@ -35,7 +35,7 @@
 use crate::ecvq::{EcvqError, EcvqParameters, EntropyConstrainedClustering};
 use crate::histogram::{self, PlainHistogramParameters};
 use crate::observation::{Observation, Pose2, Ring, TrainingRun};
-use crate::recogniser::{Recogniser, RecogniserError, Response, Status};
+use crate::recogniser::{Recogniser, RecogniserError, Response, Status, require_ring};
 use crate::som::{SelfOrganisingMap, SomError, SomParameters};
 use serde::{Deserialize, Serialize};
 
@@ -591,16 +591,7 @@ impl Recogniser for SomRecogniser {
         }
         let mut rings = Vec::with_capacity(training.frames.len());
         for (frame, f) in training.frames.iter().enumerate() {
-            match &f.observation.ring {
-                Some(r) => rings.push(r),
-                None => {
-                    return Err(RecogniserError::MissingSensor {
-                        recogniser: NAME,
-                        sensor: "ring",
-                        frame,
-                    });
-                }
-            }
+            rings.push(require_ring(NAME, &f.observation, frame)?);
         }
         let clustering = match &self.parameters.feature {
             SomFeature::EntropyConstrained(p) => {
@@ -662,14 +653,7 @@ impl Recogniser for SomRecogniser {
             .trained
             .as_ref()
             .ok_or(RecogniserError::NotTrained { recogniser: NAME })?;
-        let ring = observation
-            .ring
-            .as_ref()
-            .ok_or(RecogniserError::MissingSensor {
-                recogniser: NAME,
-                sensor: "ring",
-                frame,
-            })?;
+        let ring = require_ring(NAME, observation, frame)?;
         let x = Self::feature(
             &self.parameters.feature,
             t.clustering.as_ref(),
