@@ -45,7 +45,7 @@
 
 use crate::observation::{Observation, TrainingRun};
 use crate::occupancy::{GridScratch, OccupancyGrid, OccupancyGridBuilder, OccupancyGridConfig};
-use crate::ohm::{check_spacing, grid_builder, observation_grid, place_frames};
+use crate::ohm::{check_spacing, grid_builder, learn_places, observation_grid};
 use crate::recogniser::{Recogniser, RecogniserError, Response, Status};
 use serde::{Deserialize, Serialize};
 
@@ -222,25 +222,21 @@ impl Recogniser for OccupancyGridMatcher {
     }
 
     fn learn(&mut self, training: &TrainingRun) -> Result<(), RecogniserError> {
-        check_spacing(NAME, self.parameters.spacing)?;
-        let frames = place_frames(NAME, training, self.parameters.spacing)?;
         self.places.clear();
         self.place_frames.clear();
-        for &i in &frames {
-            observation_grid(
-                NAME,
-                &self.builder,
-                &training.frames[i].observation,
-                i,
-                true,
-                &mut self.grid,
-                &mut self.scratch,
-            )?;
-            let signed = self.grid.signed_states();
-            let known = signed.iter().filter(|&&v| v != 0).count();
-            self.places.push((signed, known));
-        }
-        self.place_frames = frames;
+        (self.place_frames, self.places) = learn_places(
+            NAME,
+            &self.builder,
+            training,
+            self.parameters.spacing,
+            &mut self.grid,
+            &mut self.scratch,
+            |grid| {
+                let signed = grid.signed_states();
+                let known = signed.iter().filter(|&&v| v != 0).count();
+                (signed, known)
+            },
+        )?;
         Ok(())
     }
 

@@ -443,6 +443,30 @@ pub(crate) fn place_frames(
     Ok(places)
 }
 
+/// The places of a training run as both grid matchers store them: the frames
+/// [`place_frames`] picks at `spacing` metres and, for each, `feature` of its
+/// grid (built into `grid` with `scratch`). A frame whose grid cannot be
+/// built is an error, and then nothing is returned.
+pub(crate) fn learn_places<P>(
+    recogniser: &'static str,
+    builder: &OccupancyGridBuilder,
+    training: &TrainingRun,
+    spacing: f64,
+    grid: &mut OccupancyGrid,
+    scratch: &mut GridScratch,
+    mut feature: impl FnMut(&OccupancyGrid) -> P,
+) -> Result<(Vec<usize>, Vec<P>), RecogniserError> {
+    check_spacing(recogniser, spacing)?;
+    let frames = place_frames(recogniser, training, spacing)?;
+    let mut places = Vec::with_capacity(frames.len());
+    for &i in &frames {
+        let observation = &training.frames[i].observation;
+        observation_grid(recogniser, builder, observation, i, true, grid, scratch)?;
+        places.push(feature(grid));
+    }
+    Ok((frames, places))
+}
+
 /// Build the grid of an observation's sonar scan, with errors in the
 /// recogniser's terms (training frames: [`RecogniserError::BadTraining`];
 /// test frames: [`RecogniserError::BadObservation`]).
@@ -586,23 +610,17 @@ impl Recogniser for OccupancyHistogramMatcher {
     }
 
     fn learn(&mut self, training: &TrainingRun) -> Result<(), RecogniserError> {
-        check_spacing(NAME, self.parameters.spacing)?;
-        let frames = place_frames(NAME, training, self.parameters.spacing)?;
         self.places.clear();
         self.place_frames.clear();
-        for &i in &frames {
-            observation_grid(
-                NAME,
-                &self.builder,
-                &training.frames[i].observation,
-                i,
-                true,
-                &mut self.grid,
-                &mut self.scratch,
-            )?;
-            self.places.push(OccupancyHistograms::of(&self.grid));
-        }
-        self.place_frames = frames;
+        (self.place_frames, self.places) = learn_places(
+            NAME,
+            &self.builder,
+            training,
+            self.parameters.spacing,
+            &mut self.grid,
+            &mut self.scratch,
+            OccupancyHistograms::of,
+        )?;
         Ok(())
     }
 
