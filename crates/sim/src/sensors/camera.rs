@@ -448,7 +448,8 @@ impl SensorSuite {
         let mut shows = vec![Shows::Done; h];
         let mut rows = RowBuffers::new(h);
         let mut linear = vec![[0.0f64; 3]; h];
-        let mut noise = vec![[0.0f64; 3]; h];
+        let mut values = vec![0.0f64; 3 * h];
+        let mut codes = vec![0u8; 3 * h];
         let table = gaussian_table();
         for (c, rel) in tables.columns.iter().enumerate() {
             let dir = [
@@ -565,33 +566,32 @@ impl SensorSuite {
                 }
                 r0 = r1;
             }
+            // The column's linear values after exposure and noise, then their codes.
+            let exposure = config.exposure;
             if config.noise_sigma > 0.0 {
-                // The column's noise first, in one tight loop (pixel `(r, c)`
-                // is draw `r * w + c`).
+                // Pixel `(r, c)` is draw `r * w + c`.
                 let sigma = config.noise_sigma;
                 let m = NOISE_STRIDE;
                 // `(r * w + c) * m`, row by row.
                 let step = (w as u64).wrapping_mul(m);
                 let mut product = (c as u64).wrapping_mul(m);
-                for n in noise.iter_mut() {
-                    let [n0, n1, n2] = noise_of_product(table, key, product);
-                    *n = [sigma * n0, sigma * n1, sigma * n2];
+                for (v, lin) in values.chunks_exact_mut(3).zip(&linear) {
+                    let n = noise_of_product(table, key, product);
+                    for ch in 0..3 {
+                        v[ch] = exposure * lin[ch] + sigma * n[ch];
+                    }
                     product = product.wrapping_add(step);
                 }
+            } else {
+                for (v, lin) in values.chunks_exact_mut(3).zip(&linear) {
+                    for ch in 0..3 {
+                        v[ch] = exposure * lin[ch];
+                    }
+                }
             }
-            let exposure = config.exposure;
-            let encode = |v: f64, n: f64| {
-                // With the noise off, `n` is zero and not added.
-                let v = exposure * v;
-                self.encoder
-                    .encode(if config.noise_sigma > 0.0 { v + n } else { v })
-            };
-            for (r, (lin, n)) in linear.iter().zip(&noise).enumerate() {
-                pixels[r * w + c] = [
-                    encode(lin[0], n[0]),
-                    encode(lin[1], n[1]),
-                    encode(lin[2], n[2]),
-                ];
+            self.encoder.encode_all(&values, &mut codes);
+            for (r, code) in codes.chunks_exact(3).enumerate() {
+                pixels[r * w + c] = [code[0], code[1], code[2]];
             }
         }
         Ring {

@@ -93,6 +93,33 @@ impl SrgbEncoder {
         let bin = ((v * TABLE as f64) as u32).min(TABLE as u32 - 1);
         self.coarse[bin as usize] + u8::from(v >= self.next[bin as usize])
     }
+
+    /// [`SrgbEncoder::encode`] of each of `values`, into `codes` (as long),
+    /// bit for bit: the clamping and the bins of a block of values first, in
+    /// a loop the compiler vectorises, then the look-ups.
+    #[inline(always)]
+    pub fn encode_all(&self, values: &[f64], codes: &mut [u8]) {
+        const BLOCK: usize = 64;
+        let codes = &mut codes[..values.len()];
+        for (values, codes) in values.chunks(BLOCK).zip(codes.chunks_mut(BLOCK)) {
+            let mut clamped = [0f64; BLOCK];
+            let mut bins = [0u32; BLOCK];
+            for ((c, b), &value) in clamped.iter_mut().zip(&mut bins).zip(values) {
+                // `max` gives 0 for NaN, as `encode` does (`clamp` would keep
+                // the NaN); otherwise this is `clamp(0, 1)`.
+                #[allow(clippy::manual_clamp)]
+                let v = value.max(0.0).min(1.0);
+                *c = v;
+                // SAFETY: `v` is in 0..=1, so `v * TABLE` is in 0..=TABLE,
+                // representable as an `i32` (and not NaN).
+                let bin = unsafe { (v * TABLE as f64).to_int_unchecked::<i32>() };
+                *b = bin.min(TABLE as i32 - 1) as u32;
+            }
+            for ((code, &v), &bin) in codes.iter_mut().zip(&clamped).zip(&bins) {
+                *code = self.coarse[bin as usize] + u8::from(v >= self.next[bin as usize]);
+            }
+        }
+    }
 }
 
 impl Default for SrgbEncoder {
@@ -672,36 +699,33 @@ impl Lighting {
     /// as in [`Lighting::irradiance`].
     #[inline(always)]
     pub fn wall_irradiance_rows(&self, terms: &[WallTerm], z: &[f64], e: [&mut [f64]; 3]) {
-        const CHUNK: usize = 64;
-        const LANES: usize = 8;
         let [er, eg, eb] = e;
         let n = z.len();
         let (er, eg, eb) = (&mut er[..n], &mut eg[..n], &mut eb[..n]);
-        for start in (0..n).step_by(CHUNK) {
-            let m = CHUNK.min(n - start);
-            let mut zf = [0f32; CHUNK];
+        // Blocks of `LANES` rows, each summed over every light in registers
+        // (the rows past the end of the last block are padding).
+        for start in (0..n).step_by(LANES) {
+            let m = LANES.min(n - start);
+            let mut zf = [0f32; LANES];
             for (zf, &z) in zf.iter_mut().zip(&z[start..start + m]) {
                 *zf = z as f32;
             }
-            let (mut sr, mut sg, mut sb) = ([0f32; CHUNK], [0f32; CHUNK], [0f32; CHUNK]);
+            let mut sums = [[0f32; LANES]; 3];
             for t in terms {
                 let (tz, h2, w) = (t.z as f32, t.h2 as f32, t.weight as f32);
                 let [pr, pg, pb] = t.power.map(|p| p as f32);
-                // Whole blocks of `LANES` (the rows past `m` are padding).
-                for b in (0..m).step_by(LANES) {
-                    for i in b..b + LANES {
-                        let dz = tz - zf[i];
-                        let k = falloff(w, h2 + dz * dz);
-                        sr[i] += k * pr;
-                        sg[i] += k * pg;
-                        sb[i] += k * pb;
-                    }
+                for i in 0..LANES {
+                    let dz = tz - zf[i];
+                    let k = falloff(w, h2 + dz * dz);
+                    sums[0][i] += k * pr;
+                    sums[1][i] += k * pg;
+                    sums[2][i] += k * pb;
                 }
             }
             let range = start..start + m;
             add_to_ambient(
                 self.ambient,
-                [&sr, &sg, &sb],
+                &sums,
                 [
                     &mut er[range.clone()],
                     &mut eg[range.clone()],
@@ -726,22 +750,20 @@ impl Lighting {
         z: f64,
         e: [&mut [f64]; 3],
     ) {
-        const CHUNK: usize = 64;
-        const LANES: usize = 8;
         let [er, eg, eb] = e;
         let n = x.len();
         let (y, er, eg, eb) = (&y[..n], &mut er[..n], &mut eg[..n], &mut eb[..n]);
         let Some((&x0, &y0)) = x.first().zip(y.first()) else {
             return;
         };
-        for start in (0..n).step_by(CHUNK) {
-            let m = CHUNK.min(n - start);
-            let (mut xf, mut yf) = ([0f32; CHUNK], [0f32; CHUNK]);
+        for start in (0..n).step_by(LANES) {
+            let m = LANES.min(n - start);
+            let (mut xf, mut yf) = ([0f32; LANES], [0f32; LANES]);
             for i in 0..m {
                 xf[i] = (x[start + i] - x0) as f32;
                 yf[i] = (y[start + i] - y0) as f32;
             }
-            let (mut sr, mut sg, mut sb) = ([0f32; CHUNK], [0f32; CHUNK], [0f32; CHUNK]);
+            let mut sums = [[0f32; LANES]; 3];
             for t in terms {
                 let lx = (t.position[0] - x0) as f32;
                 let ly = (t.position[1] - y0) as f32;
@@ -749,21 +771,19 @@ impl Lighting {
                 let dz2 = dz * dz;
                 let w = t.weight as f32;
                 let [pr, pg, pb] = t.power.map(|p| p as f32);
-                for b in (0..m).step_by(LANES) {
-                    for i in b..b + LANES {
-                        let dx = lx - xf[i];
-                        let dy = ly - yf[i];
-                        let k = falloff(w, dx * dx + dy * dy + dz2);
-                        sr[i] += k * pr;
-                        sg[i] += k * pg;
-                        sb[i] += k * pb;
-                    }
+                for i in 0..LANES {
+                    let dx = lx - xf[i];
+                    let dy = ly - yf[i];
+                    let k = falloff(w, dx * dx + dy * dy + dz2);
+                    sums[0][i] += k * pr;
+                    sums[1][i] += k * pg;
+                    sums[2][i] += k * pb;
                 }
             }
             let range = start..start + m;
             add_to_ambient(
                 self.ambient,
-                [&sr, &sg, &sb],
+                &sums,
                 [
                     &mut er[range.clone()],
                     &mut eg[range.clone()],
@@ -829,6 +849,9 @@ impl Lighting {
     }
 }
 
+/// Rows the row kernels light at once, one `f32` lane each.
+const LANES: usize = 8;
+
 /// A point light's share at squared distance `d2` (square metres) for the
 /// weight `w` of [`Lighting::wall_irradiance_rows`] and
 /// [`Lighting::plane_irradiance_rows`]: `w / d^3`, zero at the light itself.
@@ -841,7 +864,7 @@ fn falloff(w: f32, d2: f32) -> f32 {
 /// `e[ch][i] = ambient[ch] + sums[ch][i]` for each channel, the `f32` light
 /// sums widened onto the `f64` ambient.
 #[inline(always)]
-fn add_to_ambient(ambient: [f64; 3], sums: [&[f32]; 3], e: [&mut [f64]; 3]) {
+fn add_to_ambient(ambient: [f64; 3], sums: &[[f32; LANES]; 3], e: [&mut [f64]; 3]) {
     for ((e, sum), a) in e.into_iter().zip(sums).zip(ambient) {
         for (e, &v) in e.iter_mut().zip(sum) {
             *e = a + f64::from(v);
@@ -873,6 +896,26 @@ mod tests {
         // is 0.5 / 255 / 12.92 = 1.517_63e-4 linear.
         assert_eq!(encoder.encode(1.5176e-4), 0);
         assert_eq!(encoder.encode(1.5177e-4), 1);
+        // The block encoder agrees with the single one everywhere, including
+        // out of range, NaN and both zeros, over more than one block.
+        let values: Vec<f64> = (0..=20_000)
+            .map(|i| i as f64 / 20_000.0)
+            .chain([
+                -1.0,
+                -0.0,
+                0.0,
+                1.0,
+                2.0,
+                f64::NAN,
+                f64::INFINITY,
+                f64::NEG_INFINITY,
+            ])
+            .collect();
+        let mut codes = vec![0u8; values.len()];
+        encoder.encode_all(&values, &mut codes);
+        for (&v, &code) in values.iter().zip(&codes) {
+            assert_eq!(code, encoder.encode(v), "at {v}");
+        }
     }
 
     fn lighting() -> Lighting {
