@@ -624,6 +624,8 @@ pub struct WallTerm {
     weight: f64,
     /// The light's power, linear.
     power: [f64; 3],
+    /// `z`, `h2`, `weight` and `power` in `f32`, for the row kernel.
+    f32: [f32; 6],
 }
 
 /// One light's share of the irradiance of a horizontal surface at a fixed
@@ -636,6 +638,18 @@ pub struct PlaneTerm {
     weight: f64,
     /// The light's power, linear.
     power: [f64; 3],
+    /// `weight` and `power` in `f32`, for the row kernels.
+    weight_power_f32: [f32; 4],
+}
+
+/// `weight` and `power` as the row kernels take them.
+fn weight_power_f32(weight: f64, power: [f64; 3]) -> [f32; 4] {
+    [
+        weight as f32,
+        power[0] as f32,
+        power[1] as f32,
+        power[2] as f32,
+    ]
 }
 
 impl Lighting {
@@ -662,11 +676,15 @@ impl Lighting {
             if cos_d <= 0.0 {
                 continue;
             }
+            let weight = level * cos_d;
+            let h2 = d[0] * d[0] + d[1] * d[1];
+            let [w, pr, pg, pb] = weight_power_f32(weight, l.power);
             out.push(WallTerm {
-                h2: d[0] * d[0] + d[1] * d[1],
+                h2,
                 z: l.position[2],
-                weight: level * cos_d,
+                weight,
                 power: l.power,
+                f32: [l.position[2] as f32, h2 as f32, w, pr, pg, pb],
             });
         }
     }
@@ -691,12 +709,15 @@ impl Lighting {
     }
 
     /// [`Lighting::wall_irradiance`] at each height of `z`, into `e` (one
-    /// slice per channel, as long as `z`), to a relative error below 1e-6:
-    /// each light's share is computed in `f32`, several heights at once
-    /// (the sum of the shares too; the ambient light is added to it in
-    /// `f64`, so with no light in `terms` the result is the ambient exactly).
-    /// Shares near a light (squared distance at most 1e-12 m²) are left out,
-    /// as in [`Lighting::irradiance`].
+    /// slice per channel, as long as `z`), to a relative error below 1e-6.
+    ///
+    /// Each light's squared distance is computed in `f64` as
+    /// [`Lighting::wall_irradiance`] does (the same bits), and its share from
+    /// there in `f32` ([`falloff`], relative error below 2e-7), eight
+    /// heights at once; the shares are summed in `f32` and the sum added to
+    /// the ambient light in `f64`, so with no light in `terms` the result is
+    /// the ambient exactly. Shares near a light (squared distance at most
+    /// 1e-12 m²) are left out, as in [`Lighting::irradiance`].
     #[inline(always)]
     pub fn wall_irradiance_rows(&self, terms: &[WallTerm], z: &[f64], e: [&mut [f64]; 3]) {
         let [er, eg, eb] = e;
@@ -712,8 +733,7 @@ impl Lighting {
             }
             let mut sums = [[0f32; LANES]; 3];
             for t in terms {
-                let (tz, h2, w) = (t.z as f32, t.h2 as f32, t.weight as f32);
-                let [pr, pg, pb] = t.power.map(|p| p as f32);
+                let [tz, h2, w, pr, pg, pb] = t.f32;
                 for i in 0..LANES {
                     let dz = tz - zf[i];
                     let k = falloff(w, h2 + dz * dz);
@@ -737,10 +757,9 @@ impl Lighting {
 
     /// [`Lighting::plane_irradiance`] at the plan points `(x[i], y[i])` of
     /// the plane at height `z`, into `e` (one slice per channel, as long as
-    /// `x`), to a relative error below 1e-6, in `f32` as
-    /// [`Lighting::wall_irradiance_rows`]; plan positions are taken relative
-    /// to the first point (in `f64`) so that their `f32` differences keep
-    /// their precision far from the world's origin.
+    /// `x`), to a relative error below 1e-6, as
+    /// [`Lighting::wall_irradiance_rows`]: squared distances in `f64`, the
+    /// same bits as [`Lighting::plane_irradiance`], shares in `f32`.
     #[inline(always)]
     pub fn plane_irradiance_rows(
         &self,
@@ -769,8 +788,7 @@ impl Lighting {
                 let ly = (t.position[1] - y0) as f32;
                 let dz = (t.position[2] - z) as f32;
                 let dz2 = dz * dz;
-                let w = t.weight as f32;
-                let [pr, pg, pb] = t.power.map(|p| p as f32);
+                let [w, pr, pg, pb] = t.weight_power_f32;
                 for i in 0..LANES {
                     let dx = lx - xf[i];
                     let dy = ly - yf[i];
@@ -817,10 +835,12 @@ impl Lighting {
             if cos_d <= 0.0 {
                 continue;
             }
+            let weight = level * cos_d;
             out.push(PlaneTerm {
                 position: l.position,
-                weight: level * cos_d,
+                weight,
                 power: l.power,
+                weight_power_f32: weight_power_f32(weight, l.power),
             });
         }
     }
