@@ -958,7 +958,15 @@ pub struct RoomIndex {
     /// The rooms, in `world.rooms` order, whose bounding box meets a mixed
     /// cell (no other room can contain a point of it).
     candidates: Vec<u32>,
+    /// For mixed cell `k`, its `SUB x SUB` sub-cells from `k * SUB²`, row
+    /// by row: a room index or [`NO_ROOM`] where no edge of a candidate room
+    /// comes near the sub-cell (so every point of it is in that room), else
+    /// [`MIXED`] (test the candidates).
+    sub: Vec<u32>,
 }
+
+/// Sub-cells per side of a mixed cell of [`RoomIndex`].
+const SUB: usize = 8;
 
 const NO_ROOM: u32 = u32::MAX;
 /// Cell values from here up name a candidate list.
@@ -989,6 +997,7 @@ impl RoomIndex {
                 cells: Vec::new(),
                 starts: vec![0],
                 candidates: Vec::new(),
+                sub: Vec::new(),
             };
         }
         let boxes: Vec<([f64; 2], [f64; 2])> = polygons
@@ -1016,6 +1025,7 @@ impl RoomIndex {
             cells: Vec::with_capacity(nx * ny),
             starts: vec![0],
             candidates: Vec::new(),
+            sub: Vec::new(),
         };
         for iy in 0..ny {
             for ix in 0..nx {
@@ -1056,6 +1066,7 @@ impl RoomIndex {
                                 .map(|(r, _)| r as u32),
                         );
                         index.starts.push(index.candidates.len() as u32);
+                        index.subdivide(list as usize, [x0, y0], m);
                         MIXED + list
                     }
                 };
@@ -1079,12 +1090,55 @@ impl RoomIndex {
             NO_ROOM => None,
             v if v >= MIXED => {
                 let k = (v - MIXED) as usize;
-                self.candidates[self.starts[k] as usize..self.starts[k + 1] as usize]
-                    .iter()
-                    .map(|&r| r as usize)
-                    .find(|&r| point_in_polygon(point, &self.polygons[r]))
+                // The sub-cell: `fx` and `fy` are at or above 0, so their
+                // fractions are too; `* SUB` is exact (a power of two).
+                let sx = (((fx - fx.floor()) * SUB as f64) as usize).min(SUB - 1);
+                let sy = (((fy - fy.floor()) * SUB as f64) as usize).min(SUB - 1);
+                match self.sub[k * SUB * SUB + sy * SUB + sx] {
+                    MIXED => self.candidates[self.starts[k] as usize..self.starts[k + 1] as usize]
+                        .iter()
+                        .map(|&r| r as usize)
+                        .find(|&r| point_in_polygon(point, &self.polygons[r])),
+                    NO_ROOM => None,
+                    r => Some(r as usize),
+                }
             }
             r => Some(r as usize),
+        }
+    }
+
+    /// The sub-cells of mixed cell `k`, whose corner is `c0`: each is filed
+    /// under one room when no edge of a candidate room touches it grown by
+    /// `margin` metres (so it holds no point on or near an edge, and every
+    /// point of it is where its centre is), else left to exact tests.
+    fn subdivide(&mut self, k: usize, c0: [f64; 2], margin: f64) {
+        let side = Self::CELL / SUB as f64;
+        let candidates = &self.candidates[self.starts[k] as usize..self.starts[k + 1] as usize];
+        for sy in 0..SUB {
+            for sx in 0..SUB {
+                let lo = [c0[0] + sx as f64 * side, c0[1] + sy as f64 * side];
+                let hi = [lo[0] + side, lo[1] + side];
+                let (glo, ghi) = (
+                    [lo[0] - margin, lo[1] - margin],
+                    [hi[0] + margin, hi[1] + margin],
+                );
+                let near_edge = candidates.iter().any(|&r| {
+                    let poly = &self.polygons[r as usize];
+                    (0..poly.len())
+                        .any(|i| segment_touches_box(poly[i], poly[(i + 1) % poly.len()], glo, ghi))
+                });
+                let value = if near_edge {
+                    MIXED
+                } else {
+                    let centre = [lo[0] + side / 2.0, lo[1] + side / 2.0];
+                    candidates
+                        .iter()
+                        .copied()
+                        .find(|&r| point_in_polygon(centre, &self.polygons[r as usize]))
+                        .unwrap_or(NO_ROOM)
+                };
+                self.sub.push(value);
+            }
         }
     }
 
@@ -1115,4 +1169,75 @@ pub(crate) fn cross(a: [f64; 2], b: [f64; 2]) -> f64 {
 }
 pub(crate) fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
     (a[0] - b[0]).hypot(a[1] - b[1])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The index gives the room the polygons give (`worlds::topology::room_at`,
+    /// a plain scan), on a lattice of points 1.7 cm apart over every built-in
+    /// world (an irrational-ish step, so points fall at every offset within
+    /// cells and sub-cells), and on points a micrometre either side of every
+    /// room edge's midpoint and quarter points.
+    #[test]
+    fn room_index_agrees_with_the_polygons() {
+        for name in worlds::builtin::names() {
+            let world = worlds::builtin::get(name).expect("built in");
+            let index = RoomIndex::new(&world);
+            let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+            for p in world.rooms.iter().flat_map(|r| &r.polygon) {
+                for i in 0..2 {
+                    lo[i] = lo[i].min(p[i]);
+                    hi[i] = hi[i].max(p[i]);
+                }
+            }
+            let step = 0.017_320_5;
+            let mut points = Vec::new();
+            let mut y = lo[1] - 0.3;
+            while y < hi[1] + 0.3 {
+                let mut x = lo[0] - 0.3;
+                while x < hi[0] + 0.3 {
+                    points.push([x, y]);
+                    x += step;
+                }
+                y += step;
+            }
+            for room in &world.rooms {
+                let poly = &room.polygon;
+                for i in 0..poly.len() {
+                    let (a, b) = (poly[i], poly[(i + 1) % poly.len()]);
+                    let e = sub(b, a);
+                    let len = e[0].hypot(e[1]);
+                    let n = [-e[1] / len, e[0] / len];
+                    for f in [0.25, 0.5, 0.75] {
+                        let m = add(a, scale(e, f));
+                        for off in [-1e-6, 1e-6] {
+                            points.push(add(m, scale(n, off)));
+                        }
+                    }
+                }
+            }
+            let mut mixed = 0;
+            for &p in &points {
+                assert_eq!(
+                    index.room_at(p),
+                    worlds::topology::room_at(&world, p),
+                    "{name}: at {p:?}"
+                );
+                mixed += usize::from(
+                    index
+                        .cells
+                        .get(
+                            ((p[1] - index.origin[1]) / RoomIndex::CELL).floor() as usize
+                                * index.nx
+                                + ((p[0] - index.origin[0]) / RoomIndex::CELL).floor() as usize,
+                        )
+                        .is_some_and(|&v| v >= MIXED && v != NO_ROOM),
+                );
+            }
+            // The test reaches the sub-cells: many points fall in mixed cells.
+            assert!(mixed > 1000, "{name}: {mixed} points in mixed cells");
+        }
+    }
 }
