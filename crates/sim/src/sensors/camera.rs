@@ -88,7 +88,7 @@ pub struct Donut {
 }
 
 use super::SensorSuite;
-use super::shading::{PlaneTerm, WallTerm, mix64};
+use super::shading::{PlaneTerm, ROW_BLOCK, WallTerm, mix64};
 use crate::WorldState;
 use crate::geometry::{Hit, Owner, View};
 use perception::{Pose2, Ring};
@@ -208,7 +208,9 @@ enum Shows {
 
 /// Scratch rows of one column: two coordinates per row and the irradiance
 /// of a run of rows, channel by channel (so the lighting loops over rows
-/// with every light's arithmetic unchanged, several rows at once).
+/// with every light's arithmetic unchanged, several rows at once). Each is
+/// [`ROW_BLOCK`] rows longer than the column, so that a run starting at any
+/// row has whole blocks to be lit in (the rows past its end are padding).
 struct RowBuffers {
     a: Vec<f64>,
     b: Vec<f64>,
@@ -218,28 +220,31 @@ struct RowBuffers {
 
 impl RowBuffers {
     fn new(h: usize) -> Self {
+        let n = h + ROW_BLOCK;
         Self {
-            a: vec![0.0; h],
-            b: vec![0.0; h],
-            e: [vec![0.0; h], vec![0.0; h], vec![0.0; h]],
+            a: vec![0.0; n],
+            b: vec![0.0; n],
+            e: [vec![0.0; n], vec![0.0; n], vec![0.0; n]],
             reflectance: vec![[0.0; 3]; h],
         }
     }
 
-    /// Rows `r0..r1` of `a`, and irradiance buffers for them.
+    /// Rows `r0..r1` of `a` and irradiance buffers for them, both padded to
+    /// whole blocks of [`ROW_BLOCK`].
     fn run(&mut self, r0: usize, r1: usize) -> (&[f64], [&mut [f64]; 3]) {
-        let n = r1 - r0;
+        let n = (r1 - r0).next_multiple_of(ROW_BLOCK);
         let [r, g, b] = &mut self.e;
-        (&self.a[r0..r1], [&mut r[..n], &mut g[..n], &mut b[..n]])
+        (&self.a[r0..r0 + n], [&mut r[..n], &mut g[..n], &mut b[..n]])
     }
 
-    /// Rows `r0..r1` of `a` and `b`, and irradiance buffers for them.
+    /// Rows `r0..r1` of `a` and `b` and irradiance buffers for them, padded
+    /// to whole blocks.
     fn run_xy(&mut self, r0: usize, r1: usize) -> (&[f64], &[f64], [&mut [f64]; 3]) {
-        let n = r1 - r0;
+        let n = (r1 - r0).next_multiple_of(ROW_BLOCK);
         let [r, g, b] = &mut self.e;
         (
-            &self.a[r0..r1],
-            &self.b[r0..r1],
+            &self.a[r0..r0 + n],
+            &self.b[r0..r0 + n],
             [&mut r[..n], &mut g[..n], &mut b[..n]],
         )
     }
@@ -420,7 +425,7 @@ impl SensorSuite {
                 .map(|lights| {
                     let mut out = Vec::new();
                     self.lighting
-                        .plane_terms(z, up, lights, &state.light_levels, &mut out);
+                        .plane_terms(z, up, lights, &state.light_levels, origin, &mut out);
                     out
                 })
                 .collect()
@@ -544,13 +549,13 @@ impl SensorSuite {
                     Shows::Plane(floor, room) => {
                         let room = room as usize;
                         let (floor_m, ceiling_m, _) = self.room_surfaces[room];
-                        let (material, z, terms) = if floor {
-                            (floor_m, 0.0, &floor_terms[room])
+                        let (material, terms) = if floor {
+                            (floor_m, &floor_terms[room])
                         } else {
-                            (ceiling_m, ceiling, &ceiling_terms[room])
+                            (ceiling_m, &ceiling_terms[room])
                         };
                         let (x, y, e) = rows.run_xy(r0, r1);
-                        self.lighting.plane_irradiance_rows(terms, x, y, z, e);
+                        self.lighting.plane_irradiance_rows(terms, x, y, e);
                         let appearance = &self.appearances[material];
                         for (i, lin) in linear[r0..r1].iter_mut().enumerate() {
                             let r = r0 + i;

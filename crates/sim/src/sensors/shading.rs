@@ -624,8 +624,9 @@ pub struct WallTerm {
     weight: f64,
     /// The light's power, linear.
     power: [f64; 3],
-    /// `z`, `h2`, `weight` and `power` in `f32`, for the row kernel.
-    f32: [f32; 6],
+    /// `z` split in two (see [`split`]), `h2`, `weight` and `power` in
+    /// `f32`, for the row kernel.
+    f32: [f32; 7],
 }
 
 /// One light's share of the irradiance of a horizontal surface at a fixed
@@ -640,6 +641,12 @@ pub struct PlaneTerm {
     power: [f64; 3],
     /// `weight` and `power` in `f32`, for the row kernels.
     weight_power_f32: [f32; 4],
+    /// The plan point the row kernel takes positions relative to.
+    origin: [f64; 2],
+    /// For the row kernel: the light's plan position less `origin`, `x` and
+    /// `y` each split in two (see [`split`]), and its squared height above or
+    /// below the surface.
+    relative_f32: [f32; 5],
 }
 
 /// `weight` and `power` as the row kernels take them.
@@ -684,7 +691,10 @@ impl Lighting {
                 z: l.position[2],
                 weight,
                 power: l.power,
-                f32: [l.position[2] as f32, h2 as f32, w, pr, pg, pb],
+                f32: {
+                    let [th, tl] = split(l.position[2]);
+                    [th, tl, h2 as f32, w, pr, pg, pb]
+                },
             });
         }
     }
@@ -709,117 +719,99 @@ impl Lighting {
     }
 
     /// [`Lighting::wall_irradiance`] at each height of `z`, into `e` (one
-    /// slice per channel, as long as `z`), to a relative error below 1e-6.
+    /// slice per channel), to a relative error below 1e-6, [`ROW_BLOCK`]
+    /// heights at a time: `z` and each slice of `e` are as long as a whole
+    /// number of blocks (pad the rows past the last with any finite height;
+    /// their irradiance is computed and is meaningless).
     ///
-    /// Each light's squared distance is computed in `f64` as
-    /// [`Lighting::wall_irradiance`] does (the same bits), and its share from
-    /// there in `f32` ([`falloff`], relative error below 2e-7), eight
-    /// heights at once; the shares are summed in `f32` and the sum added to
-    /// the ambient light in `f64`, so with no light in `terms` the result is
-    /// the ambient exactly. Shares near a light (squared distance at most
-    /// 1e-12 m²) are left out, as in [`Lighting::irradiance`].
+    /// Each light's share is computed in `f32`: the height difference as the
+    /// difference of the two heights split into an `f32` and its `f32`
+    /// remainder (so it keeps its precision whatever the heights), the
+    /// squared distance from it and the light's squared horizontal distance,
+    /// and the share from there by [`falloff`] (relative error below 2e-7).
+    /// The shares are summed in `f32` and the sum added to the ambient light
+    /// in `f64`, so with no light in `terms` the result is the ambient
+    /// exactly. Shares near a light (squared distance at most 1e-12 m²) are
+    /// left out, as in [`Lighting::irradiance`].
     #[inline(always)]
     pub fn wall_irradiance_rows(&self, terms: &[WallTerm], z: &[f64], e: [&mut [f64]; 3]) {
+        assert!(z.len().is_multiple_of(LANES), "rows in whole blocks");
         let [er, eg, eb] = e;
-        let n = z.len();
-        let (er, eg, eb) = (&mut er[..n], &mut eg[..n], &mut eb[..n]);
-        // Blocks of `LANES` rows, each summed over every light in registers
-        // (the rows past the end of the last block are padding).
-        for start in (0..n).step_by(LANES) {
-            let m = LANES.min(n - start);
-            let mut zf = [0f32; LANES];
-            for (zf, &z) in zf.iter_mut().zip(&z[start..start + m]) {
-                *zf = z as f32;
-            }
+        let blocks = z
+            .chunks_exact(LANES)
+            .zip(er.chunks_exact_mut(LANES))
+            .zip(eg.chunks_exact_mut(LANES).zip(eb.chunks_exact_mut(LANES)));
+        for ((z, er), (eg, eb)) in blocks {
+            let [zh, zl] = split_block(z.try_into().expect("a whole block"), 0.0);
             let mut sums = [[0f32; LANES]; 3];
             for t in terms {
-                let [tz, h2, w, pr, pg, pb] = t.f32;
+                let [th, tl, h2, w, pr, pg, pb] = t.f32;
                 for i in 0..LANES {
-                    let dz = tz - zf[i];
+                    let dz = (th - zh[i]) + (tl - zl[i]);
                     let k = falloff(w, h2 + dz * dz);
                     sums[0][i] += k * pr;
                     sums[1][i] += k * pg;
                     sums[2][i] += k * pb;
                 }
             }
-            let range = start..start + m;
-            add_to_ambient(
-                self.ambient,
-                &sums,
-                [
-                    &mut er[range.clone()],
-                    &mut eg[range.clone()],
-                    &mut eb[range],
-                ],
-            );
+            add_to_ambient(self.ambient, &sums, [er, eg, eb]);
         }
     }
 
     /// [`Lighting::plane_irradiance`] at the plan points `(x[i], y[i])` of
-    /// the plane at height `z`, into `e` (one slice per channel, as long as
-    /// `x`), to a relative error below 1e-6, as
-    /// [`Lighting::wall_irradiance_rows`]: squared distances in `f64`, the
-    /// same bits as [`Lighting::plane_irradiance`], shares in `f32`.
+    /// the plane the `terms` were made for, into `e` (one slice per
+    /// channel), to a relative error below 1e-6, [`ROW_BLOCK`] points at a
+    /// time, as [`Lighting::wall_irradiance_rows`] (the slices as long as a
+    /// whole number of blocks): each plan difference to a light is the
+    /// difference of the two positions, taken relative to the terms' origin
+    /// in `f64` and split into an `f32` and its `f32` remainder.
     #[inline(always)]
     pub fn plane_irradiance_rows(
         &self,
         terms: &[PlaneTerm],
         x: &[f64],
         y: &[f64],
-        z: f64,
         e: [&mut [f64]; 3],
     ) {
+        assert!(x.len().is_multiple_of(LANES), "points in whole blocks");
+        let origin = terms.first().map_or([0.0; 2], |t| t.origin);
         let [er, eg, eb] = e;
-        let n = x.len();
-        let (y, er, eg, eb) = (&y[..n], &mut er[..n], &mut eg[..n], &mut eb[..n]);
-        let Some((&x0, &y0)) = x.first().zip(y.first()) else {
-            return;
-        };
-        for start in (0..n).step_by(LANES) {
-            let m = LANES.min(n - start);
-            let (mut xf, mut yf) = ([0f32; LANES], [0f32; LANES]);
-            for i in 0..m {
-                xf[i] = (x[start + i] - x0) as f32;
-                yf[i] = (y[start + i] - y0) as f32;
-            }
+        let blocks = x
+            .chunks_exact(LANES)
+            .zip(y.chunks_exact(LANES))
+            .zip(er.chunks_exact_mut(LANES))
+            .zip(eg.chunks_exact_mut(LANES).zip(eb.chunks_exact_mut(LANES)));
+        for (((x, y), er), (eg, eb)) in blocks {
+            let [xh, xl] = split_block(x.try_into().expect("a whole block"), origin[0]);
+            let [yh, yl] = split_block(y.try_into().expect("a whole block"), origin[1]);
             let mut sums = [[0f32; LANES]; 3];
             for t in terms {
-                let lx = (t.position[0] - x0) as f32;
-                let ly = (t.position[1] - y0) as f32;
-                let dz = (t.position[2] - z) as f32;
-                let dz2 = dz * dz;
+                let [lxh, lxl, lyh, lyl, dz2] = t.relative_f32;
                 let [w, pr, pg, pb] = t.weight_power_f32;
                 for i in 0..LANES {
-                    let dx = lx - xf[i];
-                    let dy = ly - yf[i];
+                    let dx = (lxh - xh[i]) + (lxl - xl[i]);
+                    let dy = (lyh - yh[i]) + (lyl - yl[i]);
                     let k = falloff(w, dx * dx + dy * dy + dz2);
                     sums[0][i] += k * pr;
                     sums[1][i] += k * pg;
                     sums[2][i] += k * pb;
                 }
             }
-            let range = start..start + m;
-            add_to_ambient(
-                self.ambient,
-                &sums,
-                [
-                    &mut er[range.clone()],
-                    &mut eg[range.clone()],
-                    &mut eb[range],
-                ],
-            );
+            add_to_ambient(self.ambient, &sums, [er, eg, eb]);
         }
     }
 
     /// The point-independent terms of [`Lighting::irradiance`] on the
     /// horizontal plane at height `z` facing up (`up`) or down, into `out`
-    /// (cleared first).
+    /// (cleared first); the row kernel takes plan positions relative to
+    /// `origin` (any point; the camera's is a good one).
     pub fn plane_terms(
         &self,
         z: f64,
         up: bool,
         lights: &[u16],
         levels: &[f64],
+        origin: [f64; 2],
         out: &mut Vec<PlaneTerm>,
     ) {
         out.clear();
@@ -836,11 +828,18 @@ impl Lighting {
                 continue;
             }
             let weight = level * cos_d;
+            let ([xh, xl], [yh, yl]) = (
+                split(l.position[0] - origin[0]),
+                split(l.position[1] - origin[1]),
+            );
+            let dz_f32 = dz as f32;
             out.push(PlaneTerm {
                 position: l.position,
                 weight,
                 power: l.power,
                 weight_power_f32: weight_power_f32(weight, l.power),
+                origin,
+                relative_f32: [xh, xl, yh, yl, dz_f32 * dz_f32],
             });
         }
     }
@@ -872,6 +871,29 @@ impl Lighting {
 /// Rows the row kernels light at once, one `f32` lane each.
 const LANES: usize = 8;
 
+/// Rows the row kernels ([`Lighting::wall_irradiance_rows`],
+/// [`Lighting::plane_irradiance_rows`]) light at once: their inputs and
+/// outputs are whole blocks of this many rows.
+pub const ROW_BLOCK: usize = LANES;
+
+/// `v` as an `f32` and the `f32` of what that leaves (their sum is `v` to
+/// about 2^-48 of it).
+#[inline(always)]
+fn split(v: f64) -> [f32; 2] {
+    let high = v as f32;
+    [high, (v - f64::from(high)) as f32]
+}
+
+/// [`split`] of each of `v` less `origin`, as two blocks.
+#[inline(always)]
+fn split_block(v: &[f64; LANES], origin: f64) -> [[f32; LANES]; 2] {
+    let mut out = [[0f32; LANES]; 2];
+    for i in 0..LANES {
+        [out[0][i], out[1][i]] = split(v[i] - origin);
+    }
+    out
+}
+
 /// A point light's share at squared distance `d2` (square metres) for the
 /// weight `w` of [`Lighting::wall_irradiance_rows`] and
 /// [`Lighting::plane_irradiance_rows`]: `w / d^3`, zero at the light itself.
@@ -886,6 +908,7 @@ fn falloff(w: f32, d2: f32) -> f32 {
 #[inline(always)]
 fn add_to_ambient(ambient: [f64; 3], sums: &[[f32; LANES]; 3], e: [&mut [f64]; 3]) {
     for ((e, sum), a) in e.into_iter().zip(sums).zip(ambient) {
+        let e: &mut [f64; LANES] = e.try_into().expect("a whole block");
         for (e, &v) in e.iter_mut().zip(sum) {
             *e = a + f64::from(v);
         }
@@ -962,6 +985,61 @@ mod tests {
         }
     }
 
+    /// `v` padded with its last value to whole blocks of [`ROW_BLOCK`].
+    fn padded(v: &[f64]) -> Vec<f64> {
+        let mut out = v.to_vec();
+        let last = v.last().copied().unwrap_or(0.0);
+        out.resize(v.len().next_multiple_of(ROW_BLOCK), last);
+        out
+    }
+
+    /// Irradiance buffers for `n` rows, padded to whole blocks.
+    fn buffers(n: usize) -> [Vec<f64>; 3] {
+        let n = n.next_multiple_of(ROW_BLOCK);
+        [vec![0.0; n], vec![0.0; n], vec![0.0; n]]
+    }
+
+    fn close(got: [f64; 3], want: [f64; 3]) -> bool {
+        (0..3).all(|c| (got[c] - want[c]).abs() <= 1e-6 * want[c])
+    }
+
+    /// The row kernels of a wall at `point` facing `normal` at heights `z`,
+    /// each checked against the `f64` point lighting to 1e-6.
+    fn check_wall(l: &Lighting, levels: &[f64], point: [f64; 2], normal: [f64; 2], z: &[f64]) {
+        let mut terms = Vec::new();
+        l.wall_terms(point, normal, &l.all_lights, levels, &mut terms);
+        let [mut r, mut g, mut b] = buffers(z.len());
+        l.wall_irradiance_rows(&terms, &padded(z), [&mut r, &mut g, &mut b]);
+        for (i, &zi) in z.iter().enumerate() {
+            let n = [normal[0], normal[1], 0.0];
+            let want = l.irradiance([point[0], point[1], zi], n, &l.all_lights, levels);
+            assert!(
+                close([r[i], g[i], b[i]], want),
+                "z = {zi}: {:?}, not {want:?}",
+                [r[i], g[i], b[i]]
+            );
+        }
+    }
+
+    /// As [`check_wall`], for points `(x[i], y[i])` of the plane at height `z`.
+    fn check_plane(l: &Lighting, levels: &[f64], up: bool, z: f64, x: &[f64], y: &[f64]) {
+        let mut terms = Vec::new();
+        l.plane_terms(z, up, &l.all_lights, levels, [x[0], y[0]], &mut terms);
+        let [mut r, mut g, mut b] = buffers(x.len());
+        l.plane_irradiance_rows(&terms, &padded(x), &padded(y), [&mut r, &mut g, &mut b]);
+        let n = [0.0, 0.0, if up { 1.0 } else { -1.0 }];
+        for i in 0..x.len() {
+            let want = l.irradiance([x[i], y[i], z], n, &l.all_lights, levels);
+            let got = [r[i], g[i], b[i]];
+            assert!(
+                close(got, want),
+                "({}, {}): {got:?}, not {want:?}",
+                x[i],
+                y[i]
+            );
+        }
+    }
+
     #[test]
     fn row_lighting_is_the_point_lighting_to_1e_6() {
         let l = lighting();
@@ -969,52 +1047,74 @@ mod tests {
         // A wall at the origin facing +x: light 0 is 1 m in front and 2.5 m
         // up; at z = 2.5 its irradiance is 0.1 + 1 * 1 / 1^3 = 1.1 in red,
         // plus light 1's (4 m in front, 3 m aside, 0.5 m down, at level 0.5).
+        let z = [0.0, 0.7, 1.3, 2.5, 3.1];
+        check_wall(&l, &levels, [0.0, 0.0], [1.0, 0.0], &z);
         let mut terms = Vec::new();
         l.wall_terms([0.0, 0.0], [1.0, 0.0], &l.all_lights, &levels, &mut terms);
-        let z = [0.0, 0.7, 1.3, 2.5, 3.1];
-        let (mut r, mut g, mut b) = ([0.0; 5], [0.0; 5], [0.0; 5]);
-        l.wall_irradiance_rows(&terms, &z, [&mut r, &mut g, &mut b]);
-        let close = |got: [f64; 3], want: [f64; 3]| {
-            (0..3).all(|c| (got[c] - want[c]).abs() <= 1e-6 * want[c])
-        };
-        for (i, &zi) in z.iter().enumerate() {
-            let want = l.irradiance([0.0, 0.0, zi], [1.0, 0.0, 0.0], &l.all_lights, &levels);
-            assert!(close([r[i], g[i], b[i]], want), "z = {zi}: {want:?}");
-        }
+        let [mut r, mut g, mut b] = buffers(z.len());
+        l.wall_irradiance_rows(&terms, &padded(&z), [&mut r, &mut g, &mut b]);
         let light_1 = 0.5 * 4.0 * 0.5 / (25.0f64 + 0.25).powf(1.5);
         assert!((r[3] - (0.1 + 1.0 + light_1)).abs() < 1e-6, "{}", r[3]);
 
         // The floor: light 0 straight above (1, 0) at 2.5 m gives
         // 0.1 + 2.5 / 2.5^3 = 0.26 in red, plus light 1's share.
-        let mut terms = Vec::new();
-        l.plane_terms(0.0, true, &l.all_lights, &levels, &mut terms);
         let (x, y) = ([1.0, 2.0, -3.0], [0.0, 1.5, 0.25]);
-        let (mut r, mut g, mut b) = ([0.0; 3], [0.0; 3], [0.0; 3]);
-        l.plane_irradiance_rows(&terms, &x, &y, 0.0, [&mut r, &mut g, &mut b]);
-        for i in 0..3 {
-            let want = l.irradiance([x[i], y[i], 0.0], [0.0, 0.0, 1.0], &l.all_lights, &levels);
-            assert!(close([r[i], g[i], b[i]], want), "point {i}: {want:?}");
-        }
+        check_plane(&l, &levels, true, 0.0, &x, &y);
+        let mut terms = Vec::new();
+        l.plane_terms(0.0, true, &l.all_lights, &levels, [0.0, 0.0], &mut terms);
+        let [mut r, mut g, mut b] = buffers(x.len());
+        l.plane_irradiance_rows(&terms, &padded(&x), &padded(&y), [&mut r, &mut g, &mut b]);
         let light_1 = 0.5 * 0.5 * 2.0 / (9.0f64 + 9.0 + 4.0).powf(1.5);
         assert!((r[0] - (0.26 + light_1)).abs() < 1e-6, "{}", r[0]);
-        // Far from the world's origin the precision holds (positions are
-        // taken relative to the first point): the same floor point and light
-        // moved 10 km.
+
+        // No lights: the ambient light exactly.
+        let [mut a, mut b, mut c] = buffers(z.len());
+        l.wall_irradiance_rows(&[], &padded(&z), [&mut a, &mut b, &mut c]);
+        assert!(a.iter().all(|&v| v == 0.1) && c.iter().all(|&v| v == 0.05));
+    }
+
+    #[test]
+    fn row_lighting_keeps_its_precision_near_lights_and_far_away() {
+        let levels = [1.0, 1.0, 1.0];
+        let mut l = lighting();
+        // A lamp 5 cm from a wall at 2.43 m, and rows a centimetre apart
+        // around it: `f32` heights alone (7e-8 m of rounding at 2.4 m) would
+        // be off by over 1e-6 here.
+        l.lights[2] = PointLight {
+            position: [0.05, 0.0, 2.43],
+            power: [0.2, 0.2, 0.2],
+        };
+        let z: Vec<f64> = (0..20).map(|i| 2.33 + 0.01 * i as f64).collect();
+        check_wall(&l, &levels, [0.0, 0.0], [1.0, 0.0], &z);
+        // The same wall 10 km from the origin.
         let mut far = l.clone();
         for light in &mut far.lights {
             light.position[0] += 1e4;
             light.position[1] -= 1e4;
         }
-        let mut terms = Vec::new();
-        far.plane_terms(0.0, true, &far.all_lights, &levels, &mut terms);
-        let (x, y) = ([1.0 + 1e4], [-1e4]);
-        let (mut r, mut g, mut b) = ([0.0], [0.0], [0.0]);
-        far.plane_irradiance_rows(&terms, &x, &y, 0.0, [&mut r, &mut g, &mut b]);
-        assert!((r[0] - (0.26 + light_1)).abs() < 1e-6, "{}", r[0]);
-        // No lights: the ambient light exactly.
-        let mut none = [[0.0; 5], [0.0; 5], [0.0; 5]];
-        let [a, b, c] = &mut none;
-        l.wall_irradiance_rows(&[], &z, [a, b, c]);
-        assert!(none[0].iter().all(|&v| v == 0.1) && none[2].iter().all(|&v| v == 0.05));
+        check_wall(&far, &levels, [1e4, -1e4], [1.0, 0.0], &z);
+        // A ceiling at 2.5 m seen along a row of points out to 120 m, with a
+        // lamp 10 cm below it near the far end: positions taken relative to
+        // the first point in `f32` alone would be off by 3e-5 there.
+        l.lights[2] = PointLight {
+            position: [100.35, 0.02, 2.4],
+            power: [0.2, 0.2, 0.2],
+        };
+        let x: Vec<f64> = (0..24)
+            .map(|i| 0.7 + 5.0 * i as f64 + 0.013 * (i % 7) as f64)
+            .collect();
+        let mut x = x;
+        x.extend([100.3, 100.31, 100.4, 100.33]);
+        let y: Vec<f64> = x.iter().map(|&xi| 0.001 * xi).collect();
+        check_plane(&l, &levels, false, 2.5, &x, &y);
+        // And 10 km from the origin.
+        let mut far = l.clone();
+        for light in &mut far.lights {
+            light.position[0] += 1e4;
+            light.position[1] -= 1e4;
+        }
+        let xf: Vec<f64> = x.iter().map(|v| v + 1e4).collect();
+        let yf: Vec<f64> = y.iter().map(|v| v - 1e4).collect();
+        check_plane(&far, &levels, false, 2.5, &xf, &yf);
     }
 }
