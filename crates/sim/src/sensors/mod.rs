@@ -115,6 +115,7 @@ pub struct SensorSuite {
     lighting: Lighting,
     encoder: SrgbEncoder,
     camera: Option<camera::CameraTables>,
+    sonar_rays: Option<sonar::SonarRays>,
     /// Longest horizontal distance a camera ray needs, in metres.
     reach: f64,
 }
@@ -233,6 +234,7 @@ impl SensorSuite {
         }
         let lighting = Lighting::new(world, &plan.empty_view(), &plan, &rooms);
         let camera = config.camera.as_ref().map(camera::CameraTables::new);
+        let sonar_rays = config.sonar.as_ref().map(sonar::SonarRays::new);
         let reach = plan.diameter() + 1.0;
         Ok(Self {
             config: config.clone(),
@@ -244,6 +246,7 @@ impl SensorSuite {
             lighting,
             encoder: SrgbEncoder::new(),
             camera,
+            sonar_rays,
             reach,
         })
     }
@@ -311,16 +314,22 @@ impl SensorSuite {
             }
             _ => (None, None),
         };
-        let sonar = self.config.sonar.as_ref().map(|config| {
-            sonar::scan(
-                config,
-                &view,
-                &self.acoustics,
-                pose,
-                compass_error,
-                &mut ChaCha8Rng::seed_from_u64(sonar_seed),
-            )
-        });
+        let sonar = self
+            .config
+            .sonar
+            .as_ref()
+            .zip(self.sonar_rays.as_ref())
+            .map(|(config, rays)| {
+                sonar::scan(
+                    config,
+                    rays,
+                    &view,
+                    &self.acoustics,
+                    pose,
+                    compass_error,
+                    &mut ChaCha8Rng::seed_from_u64(sonar_seed),
+                )
+            });
         let laser = self.config.laser.as_ref().map(|config| {
             laser::scan(
                 config,

@@ -94,6 +94,7 @@ impl Default for SonarConfig {
 /// and the reading exactly ideal.
 pub(crate) fn scan(
     config: &SonarConfig,
+    rays: &SonarRays,
     view: &View<'_>,
     acoustics: &[Acoustics],
     pose: Pose2,
@@ -104,55 +105,28 @@ pub(crate) fn scan(
     let n_s = config.sets;
     let n_r = config.rays_per_beam;
     let origin = [pose.x, pose.y];
-    // Nominal angles in degrees: with the default geometry (22.5, 2.5 and
-    // 6.25 degree steps) every sum is exact, so rays of different beams that
-    // point the same way have the same bits, and each such ray is traced
-    // once (about 290 distinct rays of 720 by default).
-    let axis_deg =
-        |t: usize, s: usize| t as f64 * (360.0 / n_t as f64) + s as f64 * config.set_step_deg;
-    let offset_deg = |j: usize| {
-        if n_r == 1 {
-            0.0
-        } else {
-            (j as f64 / (n_r - 1) as f64 - 0.5) * config.beam_width_deg
-        }
-    };
     let tan_half = (config.beam_width_deg.to_radians() / 2.0).tan();
-    let mut keys: Vec<(u64, usize)> = Vec::with_capacity(n_t * n_s * n_r);
-    for t in 0..n_t {
-        for s in 0..n_s {
-            for j in 0..n_r {
-                let a = axis_deg(t, s) + offset_deg(j);
-                keys.push(((a + 0.0).to_bits(), keys.len()));
-            }
-        }
-    }
-    keys.sort_unstable();
-    let mut ray_of = vec![0u32; keys.len()];
-    let mut paths: Vec<RayPath> = Vec::new();
-    let mut last = None;
-    for &(bits, k) in &keys {
-        if last != Some(bits) {
-            let a = f64::from_bits(bits).to_radians() - compass_error;
-            paths.push(trace(
+    let paths: Vec<RayPath> = rays
+        .angles_deg
+        .iter()
+        .map(|&deg| {
+            let a = deg.to_radians() - compass_error;
+            trace(
                 config,
                 view,
                 acoustics,
                 origin,
                 [a.cos(), a.sin()],
                 tan_half,
-            ));
-            last = Some(bits);
-        }
-        ray_of[k] = (paths.len() - 1) as u32;
-    }
+            )
+        })
+        .collect();
+    let ray_of = &rays.ray_of;
     let cos_half = (config.beam_width_deg.to_radians() / 2.0).cos();
     let mut ideal = Vec::with_capacity(n_t * n_s);
-    let mut nominal = Vec::with_capacity(n_t * n_s);
     for t in 0..n_t {
         for s in 0..n_s {
-            let bearing = axis_deg(t, s).to_radians();
-            nominal.push(bearing.rem_euclid(std::f64::consts::TAU));
+            let bearing = rays.axis_deg(t, s).to_radians();
             let b = bearing - compass_error;
             let axis = [b.cos(), b.sin()];
             let first = (t * n_s + s) * n_r;
@@ -163,7 +137,7 @@ pub(crate) fn scan(
             );
         }
     }
-    let mut readings: Vec<SonarReading> = (0..n_t * n_s)
+    let readings: Vec<SonarReading> = (0..n_t * n_s)
         .map(|k| {
             let (t, s) = (k / n_s, k % n_s);
             let u_cross = uniform(rng);
@@ -191,15 +165,91 @@ pub(crate) fn scan(
                 }
             });
             SonarReading {
-                bearing: nominal[k],
+                bearing: rays.nominal[k],
                 range,
             }
         })
         .collect();
-    readings.sort_by(|a, b| a.bearing.total_cmp(&b.bearing));
     SonarScan {
-        readings,
+        readings: rays.order.iter().map(|&k| readings[k as usize]).collect(),
         max_range: config.max_range,
+    }
+}
+
+/// What [`scan`] needs of its configuration's geometry, worked out once: the
+/// distinct ray directions and which ray each beam's rays are, and each
+/// reading's nominal bearing and place in the scan.
+#[derive(Clone, Debug)]
+pub(crate) struct SonarRays {
+    /// Degrees between transducers, and between turret sets.
+    steps_deg: (f64, f64),
+    /// The distinct nominal ray angles, in degrees (each traced once a scan).
+    angles_deg: Vec<f64>,
+    /// For ray `j` of transducer `t` in set `s`, at `(t * sets + s) * rays +
+    /// j`: its index in `angles_deg`.
+    ray_of: Vec<u32>,
+    /// The nominal bearing of reading `t * sets + s`, radians in 0..2 pi.
+    nominal: Vec<f64>,
+    /// The readings in increasing nominal bearing (a stable order).
+    order: Vec<u32>,
+}
+
+impl SonarRays {
+    /// The rays of `config`.
+    ///
+    /// Nominal angles are in degrees: with the default geometry (22.5, 2.5
+    /// and 6.25 degree steps) every sum is exact, so rays of different beams
+    /// that point the same way have the same bits, and each such ray is
+    /// traced once (about 290 distinct rays of 720 by default).
+    pub(crate) fn new(config: &SonarConfig) -> Self {
+        let (n_t, n_s, n_r) = (config.transducers, config.sets, config.rays_per_beam);
+        let mut rays = Self {
+            steps_deg: (360.0 / n_t as f64, config.set_step_deg),
+            angles_deg: Vec::new(),
+            ray_of: vec![0; n_t * n_s * n_r],
+            nominal: Vec::with_capacity(n_t * n_s),
+            order: Vec::new(),
+        };
+        let offset_deg = |j: usize| {
+            if n_r == 1 {
+                0.0
+            } else {
+                (j as f64 / (n_r - 1) as f64 - 0.5) * config.beam_width_deg
+            }
+        };
+        let mut keys: Vec<(u64, usize)> = Vec::with_capacity(n_t * n_s * n_r);
+        for t in 0..n_t {
+            for s in 0..n_s {
+                for j in 0..n_r {
+                    let a = rays.axis_deg(t, s) + offset_deg(j);
+                    keys.push(((a + 0.0).to_bits(), keys.len()));
+                }
+            }
+        }
+        keys.sort_unstable();
+        let mut last = None;
+        for &(bits, k) in &keys {
+            if last != Some(bits) {
+                rays.angles_deg.push(f64::from_bits(bits));
+                last = Some(bits);
+            }
+            rays.ray_of[k] = (rays.angles_deg.len() - 1) as u32;
+        }
+        for t in 0..n_t {
+            for s in 0..n_s {
+                let bearing = rays.axis_deg(t, s).to_radians();
+                rays.nominal.push(bearing.rem_euclid(std::f64::consts::TAU));
+            }
+        }
+        let mut order: Vec<u32> = (0..(n_t * n_s) as u32).collect();
+        order.sort_by(|&a, &b| rays.nominal[a as usize].total_cmp(&rays.nominal[b as usize]));
+        rays.order = order;
+        rays
+    }
+
+    /// The nominal axis of transducer `t` in set `s`, in degrees.
+    fn axis_deg(&self, t: usize, s: usize) -> f64 {
+        t as f64 * self.steps_deg.0 + s as f64 * self.steps_deg.1
     }
 }
 
