@@ -821,8 +821,10 @@ impl Grid {
             return;
         }
         let start = add(p, scale(d, t0));
-        let mut ix = (((start[0] - lo[0]) / self.cell).floor().max(0.0) as usize).min(self.nx - 1);
-        let mut iy = (((start[1] - lo[1]) / self.cell).floor().max(0.0) as usize).min(self.ny - 1);
+        // `max(0)` then truncation is `floor` then `max(0)` (both give 0 below
+        // 0 and for NaN), without a call to `floor` in this baseline build.
+        let mut ix = ((((start[0] - lo[0]) / self.cell).max(0.0)) as usize).min(self.nx - 1);
+        let mut iy = ((((start[1] - lo[1]) / self.cell).max(0.0)) as usize).min(self.ny - 1);
         let step = |di: f64| if di > 0.0 { 1i64 } else { -1i64 };
         let (sx, sy) = (step(d[0]), step(d[1]));
         let next_boundary =
@@ -1077,7 +1079,7 @@ impl RoomIndex {
     }
 
     /// The room containing `point`, the first in `world.rooms` order if rooms overlap.
-    #[inline]
+    #[inline(always)]
     pub fn room_at(&self, point: [f64; 2]) -> Option<usize> {
         // The cell is a power of two: multiplying by its inverse is dividing.
         const INVERSE: f64 = 1.0 / RoomIndex::CELL;
@@ -1086,14 +1088,16 @@ impl RoomIndex {
         if !(fx >= 0.0 && fy >= 0.0) || fx >= self.nx as f64 || fy >= self.ny as f64 {
             return None;
         }
-        match self.cells[fy as usize * self.nx + fx as usize] {
+        // In range and not negative: truncation is the floor.
+        let (ix, iy) = (fx as usize, fy as usize);
+        match self.cells[iy * self.nx + ix] {
             NO_ROOM => None,
             v if v >= MIXED => {
                 let k = (v - MIXED) as usize;
-                // The sub-cell: `fx` and `fy` are at or above 0, so their
-                // fractions are too; `* SUB` is exact (a power of two).
-                let sx = (((fx - fx.floor()) * SUB as f64) as usize).min(SUB - 1);
-                let sy = (((fy - fy.floor()) * SUB as f64) as usize).min(SUB - 1);
+                // The sub-cell: the fractions of `fx` and `fy` (exact), times
+                // `SUB` (exact, a power of two).
+                let sx = (((fx - ix as f64) * SUB as f64) as usize).min(SUB - 1);
+                let sy = (((fy - iy as f64) * SUB as f64) as usize).min(SUB - 1);
                 match self.sub[k * SUB * SUB + sy * SUB + sx] {
                     MIXED => self.candidates[self.starts[k] as usize..self.starts[k + 1] as usize]
                         .iter()
