@@ -605,6 +605,7 @@ impl View<'_> {
         .is_none()
     }
 
+    #[inline(always)]
     fn hit_item(&self, id: u32, origin: [f64; 2], dir: [f64; 2], max: f64) -> Option<Hit> {
         if id & CIRCLE_BIT != 0 {
             hit_circle(
@@ -628,6 +629,7 @@ impl View<'_> {
 
 /// Where the ray from `p` along `d` meets segment `s` (of length `length`)
 /// within `max`.
+#[inline(always)]
 fn hit_segment(
     s: &Segment,
     length: f64,
