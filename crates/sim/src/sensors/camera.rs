@@ -286,9 +286,14 @@ pub(crate) const NOISE_LEVELS: usize = 4096;
 pub(crate) type GaussianTable = [f32; NOISE_LEVELS];
 
 /// [`pixel_noise`] of the pixel whose index times [`NOISE_STRIDE`] is `product`.
-#[inline]
+#[cfg(test)]
 fn noise_of_product(table: &GaussianTable, key: u64, product: u64) -> [f64; 3] {
-    let h = mix64(key ^ product);
+    noise_of_hash(table, mix64(key ^ product))
+}
+
+/// The three deviates of [`pixel_noise`] from its hash `h`.
+#[inline(always)]
+fn noise_of_hash(table: &GaussianTable, h: u64) -> [f64; 3] {
     let mask = NOISE_LEVELS as u64 - 1;
     [
         f64::from(table[(h & mask) as usize]),
@@ -453,8 +458,9 @@ impl SensorSuite {
         let mut shows = vec![Shows::Done; h];
         let mut rows = RowBuffers::new(h);
         let mut linear = vec![[0.0f64; 3]; h];
-        let mut values = vec![0.0f64; 3 * h];
-        let mut codes = vec![0u8; 3 * h];
+        let mut values = vec![[0.0f64; 3]; h];
+        let mut codes = vec![[0u8; 3]; h];
+        let mut hashes = vec![0u64; h];
         let table = gaussian_table();
         for (c, rel) in tables.columns.iter().enumerate() {
             let dir = [
@@ -580,23 +586,29 @@ impl SensorSuite {
                 // `(r * w + c) * m`, row by row.
                 let step = (w as u64).wrapping_mul(m);
                 let mut product = (c as u64).wrapping_mul(m);
-                for (v, lin) in values.chunks_exact_mut(3).zip(&linear) {
-                    let n = noise_of_product(table, key, product);
-                    for ch in 0..3 {
-                        v[ch] = exposure * lin[ch] + sigma * n[ch];
-                    }
+                // The hashes first (independent, so they overlap), then the
+                // look-ups.
+                for h in hashes.iter_mut() {
+                    *h = mix64(key ^ product);
                     product = product.wrapping_add(step);
                 }
+                for ((v, lin), &h) in values.iter_mut().zip(&linear).zip(&hashes) {
+                    let n = noise_of_hash(table, h);
+                    *v = [
+                        exposure * lin[0] + sigma * n[0],
+                        exposure * lin[1] + sigma * n[1],
+                        exposure * lin[2] + sigma * n[2],
+                    ];
+                }
             } else {
-                for (v, lin) in values.chunks_exact_mut(3).zip(&linear) {
-                    for ch in 0..3 {
-                        v[ch] = exposure * lin[ch];
-                    }
+                for (v, lin) in values.iter_mut().zip(&linear) {
+                    *v = [exposure * lin[0], exposure * lin[1], exposure * lin[2]];
                 }
             }
-            self.encoder.encode_all(&values, &mut codes);
-            for (r, code) in codes.chunks_exact(3).enumerate() {
-                pixels[r * w + c] = [code[0], code[1], code[2]];
+            self.encoder
+                .encode_all(values.as_flattened(), codes.as_flattened_mut());
+            for (r, &code) in codes.iter().enumerate() {
+                pixels[r * w + c] = code;
             }
         }
         Ring {
