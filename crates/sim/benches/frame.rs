@@ -104,19 +104,28 @@ fn frame(c: &mut Criterion) {
         suite.plan().segments().len(),
         suite.plan().circles().len()
     );
+    // Five timed passes of 20 batches each; the median is the figure (a VM
+    // moves by about 10 % from pass to pass, so the range is printed too).
     for (n, pool) in &pools {
         let batches: u64 = 20;
-        let start = Instant::now();
         let mut sink = 0;
-        for b in 0..batches {
-            sink += pool.install(|| run(&suite, &state, &poses, 1000 + b));
-        }
-        let secs = start.elapsed().as_secs_f64();
-        let fps = (batches as usize * FRAMES) as f64 / secs;
+        let mut fps: Vec<f64> = (0..5u64)
+            .map(|pass| {
+                let start = Instant::now();
+                for b in 0..batches {
+                    sink += pool.install(|| run(&suite, &state, &poses, 1000 + 100 * pass + b));
+                }
+                (batches as usize * FRAMES) as f64 / start.elapsed().as_secs_f64()
+            })
+            .collect();
+        fps.sort_by(f64::total_cmp);
+        let median = fps[2];
         println!(
-            "  {n} thread(s): {fps:.0} frames/s, {:.2} M 2-D rays/s ({rays_2d} per frame), {:.1} M 3-D-ray equivalents/s ({rays_3d} per frame) [checksum {sink}]",
-            fps * rays_2d as f64 / 1e6,
-            fps * rays_3d as f64 / 1e6
+            "  {n} thread(s): {median:.0} frames/s (median of 5 passes; {:.0} to {:.0}), {:.2} M 2-D rays/s ({rays_2d} per frame), {:.1} M 3-D-ray equivalents/s ({rays_3d} per frame) [checksum {sink}]",
+            fps[0],
+            fps[4],
+            median * rays_2d as f64 / 1e6,
+            median * rays_3d as f64 / 1e6
         );
     }
 }
