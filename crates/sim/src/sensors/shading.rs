@@ -139,6 +139,9 @@ pub struct Appearance {
     /// surface coordinates the world can show (see [`Appearance::tabulate_noise`]);
     /// exactly the values [`value_noise`] hashes, looked up instead.
     lattice: Option<LatticeTable>,
+    /// For value noise, `1 / scale`: surface coordinates are multiplied by
+    /// it (a division per pixel was a tenth of the texturing).
+    inverse_scale: f64,
 }
 
 /// The lattice values of one value-noise texture at the integer points
@@ -276,10 +279,15 @@ impl Appearance {
                 Pattern::Poster(*offset, *elevation, *width, *height, linear(*colour))
             }
         };
+        let inverse_scale = match pattern {
+            Pattern::Noise(scale, ..) => 1.0 / scale,
+            _ => 1.0,
+        };
         Ok(Self {
             base: linear(material.colour),
             pattern,
             lattice: None,
+            inverse_scale,
         })
     }
 
@@ -289,6 +297,7 @@ impl Appearance {
             base: linear(colour),
             pattern: Pattern::Plain,
             lattice: None,
+            inverse_scale: 1.0,
         }
     }
 
@@ -335,12 +344,13 @@ impl Appearance {
         match &self.pattern {
             Pattern::Plain => out.fill(self.base),
             Pattern::Stripes(_, _, _, true) => out.fill(self.reflectance(u, 0.0)),
-            Pattern::Noise(scale, amplitude, seed) => {
-                let x = u / scale;
+            Pattern::Noise(_, amplitude, seed) => {
+                let inverse = self.inverse_scale;
+                let x = u * inverse;
                 for (o, &vi) in out.iter_mut().zip(v) {
                     let n = match &self.lattice {
-                        Some(table) => table.noise(x, vi / scale, *seed),
-                        None => value_noise(x, vi / scale, *seed),
+                        Some(table) => table.noise(x, vi * inverse, *seed),
+                        None => value_noise(x, vi * inverse, *seed),
                     };
                     let k = 1.0 + amplitude * (2.0 * n - 1.0);
                     *o = self.base.map(|b| b * k);
@@ -361,7 +371,8 @@ impl Appearance {
     ///   being `u` for vertical stripes and `v` for horizontal ones;
     /// - checks: the second colour where `floor(u / size) + floor(v / size)` is odd;
     /// - noise: the base times `1 + amplitude * (2 n - 1)`, `n` in 0..1 a
-    ///   smoothly interpolated lattice value noise of period `scale`;
+    ///   smoothly interpolated lattice value noise of period `scale` (of
+    ///   `u / scale` and `v / scale`, computed as products with `1 / scale`);
     /// - poster: its colour inside `offset..offset + width` by
     ///   `elevation..elevation + height`.
     #[inline(always)]
@@ -380,10 +391,11 @@ impl Appearance {
                 let parity = ((u / size).floor() as i64 + (v / size).floor() as i64).rem_euclid(2);
                 if parity == 1 { *colour } else { self.base }
             }
-            Pattern::Noise(scale, amplitude, seed) => {
+            Pattern::Noise(_, amplitude, seed) => {
+                let (x, y) = (u * self.inverse_scale, v * self.inverse_scale);
                 let n = match &self.lattice {
-                    Some(table) => table.noise(u / scale, v / scale, *seed),
-                    None => value_noise(u / scale, v / scale, *seed),
+                    Some(table) => table.noise(x, y, *seed),
+                    None => value_noise(x, y, *seed),
                 };
                 let k = 1.0 + amplitude * (2.0 * n - 1.0);
                 self.base.map(|b| b * k)
