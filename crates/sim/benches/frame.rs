@@ -3,9 +3,11 @@
 //! laser), in `duckett-c`, on one core and on two (rayon over frames).
 //!
 //! Run with `cargo bench -p sim --bench frame`. Besides criterion's timings
-//! it prints frames/s, 2-D rays/s (one per ring column plus one per sonar
-//! ray, bounces not counted) and the 3-D-ray equivalent (one per ring pixel
-//! plus one per sonar ray), for comparison with `../shared/peers/raycast.py`.
+//! it prints frames/s (the median of five timed passes of 1,280 frames, and
+//! their range), 2-D rays/s (one per ring column plus one per sonar ray,
+//! bounces not counted) and the 3-D-ray equivalent (one per ring pixel plus
+//! one per sonar ray), for comparison with pybullet's `rayTestBatch` (the
+//! project's peer script `raycast.py`).
 //! Sonar rays are counted as the model defines them (144 beams x 5 rays);
 //! rays of different beams that point the same way are traced once (about
 //! 290 distinct directions per frame by default, see `sim::sensors::sonar`).
