@@ -625,44 +625,36 @@ impl Lighting {
 /// One light's share of the irradiance of a vertical surface at a fixed plan
 /// point, for any height: what [`Lighting::irradiance`] computes per light
 /// that does not depend on the height, with lights that are off or behind
-/// the surface dropped.
+/// the surface dropped, in `f32` for [`Lighting::wall_irradiance_rows`].
 #[derive(Clone, Copy, Debug)]
 pub struct WallTerm {
+    /// The light's height, metres, split in two (see [`split`]).
+    z: [f32; 2],
     /// Squared horizontal distance to the light, metres².
-    h2: f64,
-    /// The light's height, metres.
-    z: f64,
-    /// Level times the horizontal `n . d`, metres.
-    weight: f64,
-    /// The light's power, linear.
-    power: [f64; 3],
-    /// `z` split in two (see [`split`]), `h2`, `weight` and `power` in
-    /// `f32`, for the row kernel.
-    f32: [f32; 7],
+    h2: f32,
+    /// Level times the horizontal `n . d` (metres), then the light's power.
+    weight_power: [f32; 4],
 }
 
 /// One light's share of the irradiance of a horizontal surface at a fixed
-/// height: as [`WallTerm`], for any plan point.
+/// height: as [`WallTerm`], for any plan point, for
+/// [`Lighting::plane_irradiance_rows`].
 #[derive(Clone, Copy, Debug)]
 pub struct PlaneTerm {
-    /// The light's position, metres.
-    position: [f64; 3],
-    /// Level times `n . d` (the light's height above or below the surface), metres.
-    weight: f64,
-    /// The light's power, linear.
-    power: [f64; 3],
-    /// `weight` and `power` in `f32`, for the row kernels.
-    weight_power_f32: [f32; 4],
-    /// The plan point the row kernel takes positions relative to.
+    /// The plan point the positions are relative to, metres.
     origin: [f64; 2],
-    /// For the row kernel: the light's plan position less `origin`, `x` and
-    /// `y` each split in two (see [`split`]), and its squared height above or
-    /// below the surface.
-    relative_f32: [f32; 5],
+    /// The light's plan position less `origin`, metres, `x` and `y` each
+    /// split in two (see [`split`]).
+    xy: [[f32; 2]; 2],
+    /// The light's squared height above or below the surface, metres².
+    dz2: f32,
+    /// Level times `n . d` (the light's height above or below the surface,
+    /// metres), then the light's power.
+    weight_power: [f32; 4],
 }
 
-/// `weight` and `power` as the row kernels take them.
-fn weight_power_f32(weight: f64, power: [f64; 3]) -> [f32; 4] {
+/// A light's weight and power as the row kernels take them.
+fn weight_power(weight: f64, power: [f64; 3]) -> [f32; 4] {
     [
         weight as f32,
         power[0] as f32,
@@ -695,43 +687,17 @@ impl Lighting {
             if cos_d <= 0.0 {
                 continue;
             }
-            let weight = level * cos_d;
-            let h2 = d[0] * d[0] + d[1] * d[1];
-            let [w, pr, pg, pb] = weight_power_f32(weight, l.power);
             out.push(WallTerm {
-                h2,
-                z: l.position[2],
-                weight,
-                power: l.power,
-                f32: {
-                    let [th, tl] = split(l.position[2]);
-                    [th, tl, h2 as f32, w, pr, pg, pb]
-                },
+                z: split(l.position[2]),
+                h2: (d[0] * d[0] + d[1] * d[1]) as f32,
+                weight_power: weight_power(level * cos_d, l.power),
             });
         }
     }
 
-    /// [`Lighting::irradiance`] at height `z` from [`Lighting::wall_terms`],
-    /// bit for bit.
-    #[inline]
-    pub fn wall_irradiance(&self, terms: &[WallTerm], z: f64) -> [f64; 3] {
-        let mut e = self.ambient;
-        for t in terms {
-            let dz = t.z - z;
-            let d2 = t.h2 + dz * dz;
-            if d2 <= 1e-12 {
-                continue;
-            }
-            let k = t.weight / (d2 * d2.sqrt());
-            for (ec, pc) in e.iter_mut().zip(t.power) {
-                *ec += k * pc;
-            }
-        }
-        e
-    }
-
-    /// [`Lighting::wall_irradiance`] at each height of `z`, into `e` (one
-    /// slice per channel), to a relative error below 1e-6, [`ROW_BLOCK`]
+    /// [`Lighting::irradiance`] of the wall point the `terms` were made for
+    /// at each height of `z`, into `e` (one slice per channel), to a
+    /// relative error below 1e-6, [`ROW_BLOCK`]
     /// heights at a time: `z` and each slice of `e` are as long as a whole
     /// number of blocks (pad the rows past the last with any finite height;
     /// their irradiance is computed and is meaningless).
@@ -757,7 +723,7 @@ impl Lighting {
             let [zh, zl] = split_block(z.try_into().expect("a whole block"), 0.0);
             let mut sums = [[0f32; LANES]; 3];
             for t in terms {
-                let [th, tl, h2, w, pr, pg, pb] = t.f32;
+                let ([th, tl], h2, [w, pr, pg, pb]) = (t.z, t.h2, t.weight_power);
                 for i in 0..LANES {
                     let dz = (th - zh[i]) + (tl - zl[i]);
                     let k = falloff(w, h2 + dz * dz);
@@ -770,8 +736,8 @@ impl Lighting {
         }
     }
 
-    /// [`Lighting::plane_irradiance`] at the plan points `(x[i], y[i])` of
-    /// the plane the `terms` were made for, into `e` (one slice per
+    /// [`Lighting::irradiance`] at the plan points `(x[i], y[i])` of the
+    /// plane the `terms` were made for, into `e` (one slice per
     /// channel), to a relative error below 1e-6, [`ROW_BLOCK`] points at a
     /// time, as [`Lighting::wall_irradiance_rows`] (the slices as long as a
     /// whole number of blocks): each plan difference to a light is the
@@ -798,8 +764,8 @@ impl Lighting {
             let [yh, yl] = split_block(y.try_into().expect("a whole block"), origin[1]);
             let mut sums = [[0f32; LANES]; 3];
             for t in terms {
-                let [lxh, lxl, lyh, lyl, dz2] = t.relative_f32;
-                let [w, pr, pg, pb] = t.weight_power_f32;
+                let ([[lxh, lxl], [lyh, lyl]], dz2) = (t.xy, t.dz2);
+                let [w, pr, pg, pb] = t.weight_power;
                 for i in 0..LANES {
                     let dx = (lxh - xh[i]) + (lxl - xl[i]);
                     let dy = (lyh - yh[i]) + (lyl - yl[i]);
@@ -839,44 +805,17 @@ impl Lighting {
             if cos_d <= 0.0 {
                 continue;
             }
-            let weight = level * cos_d;
-            let ([xh, xl], [yh, yl]) = (
-                split(l.position[0] - origin[0]),
-                split(l.position[1] - origin[1]),
-            );
             let dz_f32 = dz as f32;
             out.push(PlaneTerm {
-                position: l.position,
-                weight,
-                power: l.power,
-                weight_power_f32: weight_power_f32(weight, l.power),
                 origin,
-                relative_f32: [xh, xl, yh, yl, dz_f32 * dz_f32],
+                xy: [
+                    split(l.position[0] - origin[0]),
+                    split(l.position[1] - origin[1]),
+                ],
+                dz2: dz_f32 * dz_f32,
+                weight_power: weight_power(level * cos_d, l.power),
             });
         }
-    }
-
-    /// [`Lighting::irradiance`] at plan point `p` of the plane at height `z`
-    /// from [`Lighting::plane_terms`], bit for bit.
-    #[inline]
-    pub fn plane_irradiance(&self, terms: &[PlaneTerm], p: [f64; 2], z: f64) -> [f64; 3] {
-        let mut e = self.ambient;
-        for t in terms {
-            let d = [
-                t.position[0] - p[0],
-                t.position[1] - p[1],
-                t.position[2] - z,
-            ];
-            let d2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-            if d2 <= 1e-12 {
-                continue;
-            }
-            let k = t.weight / (d2 * d2.sqrt());
-            for (ec, pc) in e.iter_mut().zip(t.power) {
-                *ec += k * pc;
-            }
-        }
-        e
     }
 }
 
@@ -971,6 +910,23 @@ mod tests {
         for (&v, &code) in values.iter().zip(&codes) {
             assert_eq!(code, encoder.encode(v), "at {v}");
         }
+    }
+
+    #[test]
+    fn falloff_is_the_inverse_cube_of_the_distance_to_2e_7() {
+        // Every f32 of 1..4 (both parities of the exponent; the square root
+        // and the division scale exactly by powers of 4), against the f64
+        // value of d2^-1.5.
+        let mut worst = 0f64;
+        for bits in 1f32.to_bits()..4f32.to_bits() {
+            let d2 = f32::from_bits(bits);
+            let exact = f64::from(d2).powf(-1.5);
+            worst = worst.max(((f64::from(falloff(1.0, d2)) - exact) / exact).abs());
+        }
+        assert!(worst < 2e-7, "worst relative error {worst:e}");
+        // By hand: 2 m away (d2 = 4) the share is w / 8; at the light, none.
+        assert_eq!(falloff(3.0, 4.0), 0.375);
+        assert_eq!(falloff(1.0, 1e-12), 0.0);
     }
 
     fn lighting() -> Lighting {
