@@ -288,17 +288,17 @@ pub(crate) type GaussianTable = [f32; NOISE_LEVELS];
 /// [`pixel_noise`] of the pixel whose index times [`NOISE_STRIDE`] is `product`.
 #[cfg(test)]
 fn noise_of_product(table: &GaussianTable, key: u64, product: u64) -> [f64; 3] {
-    noise_of_hash(table, mix64(key ^ product))
+    noise_of_hash(table, mix64(key ^ product)).map(f64::from)
 }
 
 /// The three deviates of [`pixel_noise`] from its hash `h`.
 #[inline(always)]
-fn noise_of_hash(table: &GaussianTable, h: u64) -> [f64; 3] {
+fn noise_of_hash(table: &GaussianTable, h: u64) -> [f32; 3] {
     let mask = NOISE_LEVELS as u64 - 1;
     [
-        f64::from(table[(h & mask) as usize]),
-        f64::from(table[((h >> 21) & mask) as usize]),
-        f64::from(table[((h >> 42) & mask) as usize]),
+        table[(h & mask) as usize],
+        table[((h >> 21) & mask) as usize],
+        table[((h >> 42) & mask) as usize],
     ]
 }
 
@@ -461,6 +461,7 @@ impl SensorSuite {
         let mut values = vec![[0.0f64; 3]; h];
         let mut codes = vec![[0u8; 3]; h];
         let mut hashes = vec![0u64; h];
+        let mut deviates = vec![[0f32; 3]; h];
         let table = gaussian_table();
         for (c, rel) in tables.columns.iter().enumerate() {
             let dir = [
@@ -592,17 +593,19 @@ impl SensorSuite {
                     *h = mix64(key ^ product);
                     product = product.wrapping_add(step);
                 }
-                for ((v, lin), &h) in values.iter_mut().zip(&linear).zip(&hashes) {
-                    let n = noise_of_hash(table, h);
-                    *v = [
-                        exposure * lin[0] + sigma * n[0],
-                        exposure * lin[1] + sigma * n[1],
-                        exposure * lin[2] + sigma * n[2],
-                    ];
+                // Then the look-ups, then the arithmetic on flat arrays
+                // (which vectorises).
+                for (n, &h) in deviates.iter_mut().zip(&hashes) {
+                    *n = noise_of_hash(table, h);
+                }
+                let flat = values.as_flattened_mut().iter_mut();
+                for ((v, &lin), &n) in flat.zip(linear.as_flattened()).zip(deviates.as_flattened()) {
+                    *v = exposure * lin + sigma * f64::from(n);
                 }
             } else {
-                for (v, lin) in values.iter_mut().zip(&linear) {
-                    *v = [exposure * lin[0], exposure * lin[1], exposure * lin[2]];
+                let flat = values.as_flattened_mut().iter_mut();
+                for (v, &lin) in flat.zip(linear.as_flattened()) {
+                    *v = exposure * lin;
                 }
             }
             self.encoder
