@@ -45,9 +45,11 @@ pub fn linear_to_srgb(value: f64) -> u8 {
 pub struct SrgbEncoder {
     /// The code of the start `i / TABLE` of each bin.
     coarse: Box<[u8; TABLE]>,
-    /// The threshold above that code, for each bin: the linear value at
-    /// which it gives way to the next (above 1 for code 255, never reached).
-    next: Box<[f64; TABLE]>,
+    /// The threshold above each code: the linear value at which it gives
+    /// way to the next (above 1 for code 255, never reached). Indexed by
+    /// code rather than by bin, so the tables take 6 KiB of the cache, not
+    /// 36.
+    upper: Box<[f64; 256]>,
 }
 
 const TABLE: usize = 4096;
@@ -74,8 +76,7 @@ impl SrgbEncoder {
             assert!(inside <= 1, "sRGB bin {i} holds {inside} thresholds");
             code as u8
         }));
-        let next = Box::new(std::array::from_fn(|i| upper[coarse[i] as usize]));
-        Self { coarse, next }
+        Self { coarse, upper }
     }
 
     /// Same as [`linear_to_srgb`], faster (values exactly on a threshold
@@ -91,7 +92,8 @@ impl SrgbEncoder {
         };
         // `v * TABLE` is exact (a power of two), so the bin starts at or below `v`.
         let bin = ((v * TABLE as f64) as u32).min(TABLE as u32 - 1);
-        self.coarse[bin as usize] + u8::from(v >= self.next[bin as usize])
+        let code = self.coarse[bin as usize];
+        code + u8::from(v >= self.upper[code as usize])
     }
 
     /// [`SrgbEncoder::encode`] of each of `values`, into `codes` (as long),
@@ -116,7 +118,8 @@ impl SrgbEncoder {
                 *b = bin.min(TABLE as i32 - 1) as u32;
             }
             for ((code, &v), &bin) in codes.iter_mut().zip(&clamped).zip(&bins) {
-                *code = self.coarse[bin as usize] + u8::from(v >= self.next[bin as usize]);
+                let c = self.coarse[bin as usize];
+                *code = c + u8::from(v >= self.upper[c as usize]);
             }
         }
     }
