@@ -599,7 +599,8 @@ impl SensorSuite {
                     *n = noise_of_hash(table, h);
                 }
                 let flat = values.as_flattened_mut().iter_mut();
-                for ((v, &lin), &n) in flat.zip(linear.as_flattened()).zip(deviates.as_flattened()) {
+                for ((v, &lin), &n) in flat.zip(linear.as_flattened()).zip(deviates.as_flattened())
+                {
                     *v = exposure * lin + sigma * f64::from(n);
                 }
             } else {

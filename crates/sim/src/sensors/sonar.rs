@@ -106,29 +106,22 @@ pub(crate) fn scan(
     let n_r = config.rays_per_beam;
     let origin = [pose.x, pose.y];
     let tan_half = (config.beam_width_deg.to_radians() / 2.0).tan();
+    // The turret turned `compass_error` clockwise: each nominal direction
+    // rotated by it (the same as the cosine and sine of the difference of
+    // the angles, to an ulp or so; exactly them for no error).
+    let turn = compass_error.sin_cos();
+    let turned = |d: [f64; 2]| clockwise(d, turn);
     let paths: Vec<RayPath> = rays
-        .angles_deg
+        .directions
         .iter()
-        .map(|&deg| {
-            let a = deg.to_radians() - compass_error;
-            trace(
-                config,
-                view,
-                acoustics,
-                origin,
-                [a.cos(), a.sin()],
-                tan_half,
-            )
-        })
+        .map(|&d| trace(config, view, acoustics, origin, turned(d), tan_half))
         .collect();
     let ray_of = &rays.ray_of;
     let cos_half = (config.beam_width_deg.to_radians() / 2.0).cos();
     let mut ideal = Vec::with_capacity(n_t * n_s);
     for t in 0..n_t {
         for s in 0..n_s {
-            let bearing = rays.axis_deg(t, s).to_radians();
-            let b = bearing - compass_error;
-            let axis = [b.cos(), b.sin()];
+            let axis = turned(rays.axes[t * n_s + s]);
             let first = (t * n_s + s) * n_r;
             ideal.push(
                 (first..first + n_r)
@@ -176,6 +169,12 @@ pub(crate) fn scan(
     }
 }
 
+/// The unit vector `d` turned clockwise by the angle whose sine and cosine
+/// are `(sin, cos)`.
+fn clockwise([c, s]: [f64; 2], (sin, cos): (f64, f64)) -> [f64; 2] {
+    [c * cos + s * sin, s * cos - c * sin]
+}
+
 /// What [`scan`] needs of its configuration's geometry, worked out once: the
 /// distinct ray directions and which ray each beam's rays are, and each
 /// reading's nominal bearing and place in the scan.
@@ -185,6 +184,10 @@ pub(crate) struct SonarRays {
     steps_deg: (f64, f64),
     /// The distinct nominal ray angles, in degrees (each traced once a scan).
     angles_deg: Vec<f64>,
+    /// The unit vector of each of `angles_deg`.
+    directions: Vec<[f64; 2]>,
+    /// The unit vector of the nominal axis of reading `t * sets + s`.
+    axes: Vec<[f64; 2]>,
     /// For ray `j` of transducer `t` in set `s`, at `(t * sets + s) * rays +
     /// j`: its index in `angles_deg`.
     ray_of: Vec<u32>,
@@ -206,6 +209,8 @@ impl SonarRays {
         let mut rays = Self {
             steps_deg: (360.0 / n_t as f64, config.set_step_deg),
             angles_deg: Vec::new(),
+            directions: Vec::new(),
+            axes: Vec::with_capacity(n_t * n_s),
             ray_of: vec![0; n_t * n_s * n_r],
             nominal: Vec::with_capacity(n_t * n_s),
             order: Vec::new(),
@@ -235,9 +240,19 @@ impl SonarRays {
             }
             rays.ray_of[k] = (rays.angles_deg.len() - 1) as u32;
         }
+        let unit = |radians: f64| {
+            let (s, c) = radians.sin_cos();
+            [c, s]
+        };
+        rays.directions = rays
+            .angles_deg
+            .iter()
+            .map(|a| unit(a.to_radians()))
+            .collect();
         for t in 0..n_t {
             for s in 0..n_s {
                 let bearing = rays.axis_deg(t, s).to_radians();
+                rays.axes.push(unit(bearing));
                 rays.nominal.push(bearing.rem_euclid(std::f64::consts::TAU));
             }
         }
@@ -351,4 +366,42 @@ pub(crate) fn trace(
         None
     };
     RayPath { passes, echo }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rays_point_along_their_angles_and_turn_clockwise() {
+        let config = SonarConfig::default();
+        let rays = SonarRays::new(&config);
+        // Transducer 4 of set 0 points at 4 * 22.5 = 90 degrees: (0, 1) to
+        // an ulp; set 2 of transducer 0 at 2 * 2.5 = 5 degrees.
+        let axis = rays.axes[4 * config.sets];
+        assert!(axis[0].abs() < 1e-16 && axis[1] == 1.0, "{axis:?}");
+        let axis = rays.axes[2];
+        let (s5, c5) = (0.087_155_742_747_658_17, 0.996_194_698_091_745_5);
+        assert!((axis[0] - c5).abs() < 1e-16 && (axis[1] - s5).abs() < 1e-16);
+        for (&deg, d) in rays.angles_deg.iter().zip(&rays.directions) {
+            let a = deg.to_radians();
+            assert_eq!(*d, [a.cos(), a.sin()], "at {deg} degrees");
+        }
+        // Turning (1, 0) clockwise by 90 degrees gives (0, -1); by 30, (cos
+        // 30, -sin 30); by nothing, the same bits.
+        let turned = clockwise([1.0, 0.0], (1.0, 0.0));
+        assert_eq!(turned, [0.0, -1.0]);
+        let t = clockwise([1.0, 0.0], (0.5, 0.75f64.sqrt()));
+        assert!((t[0] - 0.866_025_403_784_438_6).abs() < 1e-16 && t[1] == -0.5);
+        for d in &rays.directions {
+            assert_eq!(clockwise(*d, (0.0, 1.0)), *d);
+        }
+        // Against the angles' difference, to a few ulps.
+        let e = 0.0123_f64;
+        for (&deg, d) in rays.angles_deg.iter().zip(&rays.directions) {
+            let a = deg.to_radians() - e;
+            let t = clockwise(*d, e.sin_cos());
+            assert!((t[0] - a.cos()).abs() < 1e-15 && (t[1] - a.sin()).abs() < 1e-15);
+        }
+    }
 }
