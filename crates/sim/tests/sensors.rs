@@ -259,6 +259,19 @@ fn bad_worlds_give_errors_that_name_the_entity() {
         }
         other => panic!("expected InvalidConfig, got {other:?}"),
     }
+    // Rows so close that their elevations round to the same slope.
+    let mut config = SensorConfig::default();
+    let camera = config.camera.as_mut().unwrap();
+    (camera.elevation_top_deg, camera.elevation_bottom_deg) = (45.000_000_000_001, 45.0);
+    camera.height = 1 << 16;
+    match SensorSuite::new(&box_room(0.5, ""), &config) {
+        Err(SimError::InvalidConfig { field, value, .. }) => {
+            assert_eq!(field, "camera.height");
+            assert_eq!(value, 65536.0);
+        }
+        Err(other) => panic!("expected InvalidConfig, got {other}"),
+        Ok(_) => panic!("expected InvalidConfig, got a suite"),
+    }
 }
 
 #[test]

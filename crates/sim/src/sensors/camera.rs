@@ -140,6 +140,13 @@ impl CameraTables {
         }
     }
 
+    /// Whether the rows' slopes fall strictly down the ring, as the ring's
+    /// renderer assumes (see `rows_meeting`): true unless rows are too close
+    /// for their elevations to differ in floating point.
+    pub(crate) fn slopes_fall(&self) -> bool {
+        self.slopes.windows(2).all(|w| w[0] > w[1])
+    }
+
     /// The donut image of `ring`, if the donut is on.
     pub(crate) fn donut(&self, ring: &Ring) -> Option<Donut> {
         let (size, map) = self.donut.as_ref()?;
@@ -195,15 +202,41 @@ fn donut_map(camera: &CameraConfig, donut: &DonutConfig) -> Vec<u32> {
     map
 }
 
-/// What one row of a ring column shows, for lighting rows in runs.
+/// What a run of rows of a ring column shows, for lighting rows in runs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum Shows {
-    /// Its colour is already known (nothing, a cap of a solid, no room).
-    Done,
     /// Hit `k` of the column's hits, a vertical surface (row height in `a`).
     Surface(u32),
     /// The floor (`true`) or ceiling of a room (plan point in `a`, `b`).
     Plane(bool, u32),
+}
+
+/// The rows `lo..hi` of a column whose rays meet `hit` before the floor or
+/// ceiling (at `planes[r].0`) and within its heights: the ray of row `r`, of
+/// slope `slopes[r]` from the camera at height `cam_h`, is at the height
+/// `cam_h + distance * slope` there. `horizon` is the first row whose slope
+/// is not above 0.
+///
+/// They are a run: slopes fall down the column (and so do those heights), the
+/// ceiling's distance grows down to the horizon, and the floor's shrinks
+/// below it (each is a monotone function of the slope, in floating point as
+/// in exact arithmetic). So each bound is found by bisection, with the very
+/// comparisons a row-by-row test would make (negated where the bisection
+/// needs the other side, so a NaN falls where that test puts it).
+#[allow(clippy::neg_cmp_op_on_partial_ord)]
+fn rows_meeting(
+    hit: &Hit,
+    cam_h: f64,
+    slopes: &[f64],
+    planes: &[(f64, bool)],
+    horizon: usize,
+) -> (usize, usize) {
+    let d = hit.distance;
+    let after_ceiling = planes[..horizon].partition_point(|&(d_plane, _)| !(d < d_plane));
+    let before_floor = horizon + planes[horizon..].partition_point(|&(d_plane, _)| d < d_plane);
+    let below_top = slopes.partition_point(|&t| !(cam_h + d * t <= hit.z_max));
+    let above_bottom = slopes.partition_point(|&t| cam_h + d * t >= hit.z_min);
+    (after_ceiling.max(below_top), before_floor.min(above_bottom))
 }
 
 /// Scratch rows of one column: two coordinates per row and the irradiance
@@ -455,7 +488,9 @@ impl SensorSuite {
             .collect();
         // Per row of the current column: what it shows, the coordinates the
         // lighting needs, and its linear colour.
-        let mut shows = vec![Shows::Done; h];
+        let mut runs: Vec<(usize, usize, Shows)> = Vec::with_capacity(h);
+        let (mut open, mut still_open) = (Vec::with_capacity(h), Vec::with_capacity(h));
+        let horizon = tables.slopes.partition_point(|&t| t > 0.0);
         let mut rows = RowBuffers::new(h);
         let mut linear = vec![[0.0f64; 3]; h];
         let mut values = vec![[0.0f64; 3]; h];
@@ -469,61 +504,84 @@ impl SensorSuite {
                 sin_h * rel[0] + cos_h * rel[1],
             ];
             view.cast_all(origin, dir, self.reach, ceiling, &mut hits);
-            // `wall_terms` belong to hit `wall_hit` of this column's `hits`.
-            let mut wall_hit = usize::MAX;
-            for (r, (&t, &(d_plane, floor))) in tables.slopes.iter().zip(&planes).enumerate() {
-                let surface = hits
-                    .iter()
-                    .enumerate()
-                    .take_while(|(_, hit)| hit.distance < d_plane)
-                    .find(|(_, hit)| {
-                        let z = cam_h + hit.distance * t;
-                        z >= hit.z_min && z <= hit.z_max
-                    });
-                shows[r] = match surface {
-                    // Met from inside: the ray came in through the solid's top
-                    // (looking down) or bottom (looking up).
-                    Some((_, hit)) if hit.exiting && t != 0.0 => {
-                        let z = if t < 0.0 { hit.z_max } else { hit.z_min };
-                        let d = ((z - cam_h) / t).clamp(0.0, hit.distance);
-                        let p = [origin[0] + dir[0] * d, origin[1] + dir[1] * d];
-                        linear[r] = self.shade_cap(hit, p, z, t < 0.0, state);
-                        Shows::Done
+            // Paint each run of rows with the nearest hit its rays meet
+            // before the floor or ceiling (`open` holds the rows no hit has
+            // yet taken), then the rows left with their floor or ceiling.
+            runs.clear();
+            open.clear();
+            open.push((0, h));
+            for (k, hit) in hits.iter().enumerate() {
+                if open.is_empty() {
+                    break;
+                }
+                let (lo, hi) = rows_meeting(hit, cam_h, &tables.slopes, &planes, horizon);
+                if lo >= hi {
+                    continue;
+                }
+                still_open.clear();
+                for &(a, b) in &open {
+                    let (x, y) = (a.max(lo), b.min(hi));
+                    if x >= y {
+                        still_open.push((a, b));
+                        continue;
                     }
-                    Some((k, hit)) => {
-                        rows.a[r] = cam_h + hit.distance * t;
-                        Shows::Surface(k as u32)
+                    if a < x {
+                        still_open.push((a, x));
                     }
-                    None if d_plane.is_finite() => {
-                        let p = [origin[0] + dir[0] * d_plane, origin[1] + dir[1] * d_plane];
-                        match self.rooms.room_at(p).or(cam_room) {
-                            Some(room) => {
-                                rows.a[r] = p[0];
-                                rows.b[r] = p[1];
-                                Shows::Plane(floor, room as u32)
+                    if y < b {
+                        still_open.push((y, b));
+                    }
+                    if hit.exiting {
+                        // Met from inside: a row's ray came in through the
+                        // solid's top (looking down) or bottom (looking up),
+                        // unless it is level.
+                        for (r, &t) in tables.slopes.iter().enumerate().take(y).skip(x) {
+                            if t == 0.0 {
+                                rows.a[r] = cam_h + hit.distance * t;
+                                runs.push((r, r + 1, Shows::Surface(k as u32)));
+                                continue;
                             }
-                            None => {
-                                linear[r] = [0.0; 3];
-                                Shows::Done
-                            }
+                            let z = if t < 0.0 { hit.z_max } else { hit.z_min };
+                            let d = ((z - cam_h) / t).clamp(0.0, hit.distance);
+                            let p = [origin[0] + dir[0] * d, origin[1] + dir[1] * d];
+                            linear[r] = self.shade_cap(hit, p, z, t < 0.0, state);
                         }
+                    } else {
+                        for (a, &t) in rows.a[x..y].iter_mut().zip(&tables.slopes[x..y]) {
+                            *a = cam_h + hit.distance * t;
+                        }
+                        runs.push((x, y, Shows::Surface(k as u32)));
                     }
-                    None => {
+                }
+                std::mem::swap(&mut open, &mut still_open);
+            }
+            for &(a, b) in &open {
+                for r in a..b {
+                    let (d_plane, floor) = planes[r];
+                    let room = if d_plane.is_finite() {
+                        let p = [origin[0] + dir[0] * d_plane, origin[1] + dir[1] * d_plane];
+                        rows.a[r] = p[0];
+                        rows.b[r] = p[1];
+                        self.rooms.room_at(p).or(cam_room)
+                    } else {
+                        None
+                    };
+                    let Some(room) = room else {
                         linear[r] = [0.0; 3];
-                        Shows::Done
+                        continue;
+                    };
+                    let what = Shows::Plane(floor, room as u32);
+                    match runs.last_mut() {
+                        Some((_, r1, last)) if *r1 == r && *last == what => *r1 = r + 1,
+                        _ => runs.push((r, r + 1, what)),
                     }
-                };
+                }
             }
             // Light each run of rows showing the same surface together.
-            let mut r0 = 0;
-            while r0 < h {
-                let what = shows[r0];
-                let mut r1 = r0 + 1;
-                while r1 < h && shows[r1] == what {
-                    r1 += 1;
-                }
+            // `wall_terms` belong to hit `wall_hit` of this column's `hits`.
+            let mut wall_hit = usize::MAX;
+            for &(r0, r1, what) in &runs {
                 match what {
-                    Shows::Done => {}
                     Shows::Surface(k) => {
                         let hit = &hits[k as usize];
                         if wall_hit != k as usize {
@@ -576,7 +634,6 @@ impl SensorSuite {
                         }
                     }
                 }
-                r0 = r1;
             }
             // The column's linear values after exposure and noise, then their codes.
             let exposure = config.exposure;
@@ -665,6 +722,67 @@ impl SensorSuite {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn rows_meeting_a_hit_are_those_a_row_by_row_test_finds() {
+        // The rows whose rays meet a surface at distance `d` spanning
+        // `z_min..=z_max` before the floor or ceiling, found by bisection,
+        // against each row tested alone, over random surfaces, camera
+        // heights and ceilings (some below the camera), and bands with a
+        // level row.
+        use rand::{RngExt, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        for (top, bottom, height) in [(20.0, -40.0, 40), (10.0, -10.0, 5), (5.0, -80.0, 64)] {
+            let config = CameraConfig {
+                elevation_top_deg: top,
+                elevation_bottom_deg: bottom,
+                height,
+                ..CameraConfig::default()
+            };
+            let tables = CameraTables::new(&config);
+            assert!(tables.slopes_fall());
+            // The band of 5 has a level row, whose ray meets no floor or
+            // ceiling.
+            assert!(height != 5 || tables.slopes[2] == 0.0);
+            let slopes = &tables.slopes;
+            let horizon = slopes.partition_point(|&t| t > 0.0);
+            for _ in 0..2_000 {
+                let cam_h: f64 = rng.random_range(0.1..2.0);
+                let ceiling: f64 = rng.random_range(0.0..3.5);
+                let planes: Vec<(f64, bool)> = slopes
+                    .iter()
+                    .map(|&t| {
+                        let d_floor = if t < 0.0 { cam_h / -t } else { f64::INFINITY };
+                        let d_ceiling = if t > 0.0 {
+                            (ceiling - cam_h).max(0.0) / t
+                        } else {
+                            f64::INFINITY
+                        };
+                        (d_floor.min(d_ceiling), d_floor <= d_ceiling)
+                    })
+                    .collect();
+                let z_min: f64 = rng.random_range(-0.5..2.0);
+                let hit = Hit {
+                    distance: rng.random_range(0.0..12.0),
+                    point: [0.0; 2],
+                    normal: [1.0, 0.0],
+                    z_min,
+                    z_max: z_min + rng.random_range(0.0..2.5),
+                    material: 0,
+                    u: 0.0,
+                    owner: crate::geometry::Owner::Furniture(0),
+                    primitive: 0,
+                    exiting: false,
+                };
+                let (lo, hi) = rows_meeting(&hit, cam_h, slopes, &planes, horizon);
+                for (r, (&t, &(d_plane, _))) in slopes.iter().zip(&planes).enumerate() {
+                    let z = cam_h + hit.distance * t;
+                    let meets = hit.distance < d_plane && z >= hit.z_min && z <= hit.z_max;
+                    assert_eq!(meets, (lo..hi).contains(&r), "row {r} of {height}: {hit:?}");
+                }
+            }
+        }
+    }
 
     #[test]
     fn normal_quantile_matches_tabulated_values() {

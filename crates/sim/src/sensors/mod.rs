@@ -234,6 +234,16 @@ impl SensorSuite {
         }
         let lighting = Lighting::new(world, &plan.empty_view(), &plan, &rooms);
         let camera = config.camera.as_ref().map(camera::CameraTables::new);
+        if let (Some(c), Some(tables)) = (&config.camera, &camera)
+            && !tables.slopes_fall()
+        {
+            // Only a band of rows narrower than rounding could do this.
+            return Err(SimError::InvalidConfig {
+                field: "camera.height",
+                value: c.height as f64,
+                expected: "rows whose elevations differ (a wider band or fewer rows)",
+            });
+        }
         let sonar_rays = config.sonar.as_ref().map(sonar::SonarRays::new);
         let reach = plan.diameter() + 1.0;
         Ok(Self {
