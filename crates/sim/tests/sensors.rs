@@ -597,6 +597,42 @@ fn low_furniture_occludes_only_low_elevations() {
 }
 
 #[test]
+fn a_solids_top_is_lit_as_a_floor_at_its_height() {
+    // The red crate of `low_furniture_occludes_only_low_elevations` (top at
+    // 0.5 m, x = 2.0 .. 2.4), now under one white lamp of intensity 1 at
+    // (2.2, 1.5, 1.5) and no ambient light; camera at (1, 1.5), 1 m up.
+    // - Row 26 (tan 0.3590367) meets the top 0.5 / 0.3590367 = 1.3926153 m
+    //   out, at x = 2.3926153: the lamp is 0.1926153 m aside and 1 m up, so
+    //   d^2 = 1.0371007 and the irradiance 1 / d^3 = 0.9468226 (cos = 1 / d):
+    //   sRGB 1.055 * 0.9468226^(1/2.4) - 0.055 = 0.976251, * 255 = 248.94.
+    // - Row 27 (tan 0.3888787) at x = 2.2857479, 0.0857479 m aside: d^2 =
+    //   1.0073527, irradiance 0.9890715, * 255 = 253.77.
+    let world = box_room(
+        0.0,
+        r##"
+        [[materials]]
+        name = "red"
+        colour = "#ff0000"
+        [[furniture]]
+        name = "crate"
+        shape = { kind = "box", centre = [2.2, 1.5], size = [0.4, 2.0] }
+        height = 0.5
+        material = "red"
+        [[lights]]
+        name = "lamp"
+        position = [2.2, 1.5, 1.5]
+        "##,
+    );
+    let suite = SensorSuite::new(&world, &ideal_config()).unwrap();
+    let ring = suite
+        .capture(&WorldState::at(&world, 0.0), Pose2::new(1.0, 1.5, 0.0), 1)
+        .ring
+        .unwrap();
+    assert_eq!(ring.pixel(0, 26), [249, 0, 0]);
+    assert_eq!(ring.pixel(0, 27), [254, 0, 0]);
+}
+
+#[test]
 fn donut_maps_radius_to_elevation() {
     let world = box_room(0.5, "");
     let mut config = ideal_config();

@@ -209,6 +209,9 @@ enum Shows {
     Surface(u32),
     /// The floor (`true`) or ceiling of a room (plan point in `a`, `b`).
     Plane(bool, u32),
+    /// The top (`true`) or bottom of the solid whose face is hit `k`, met
+    /// from inside, in a room (`u32::MAX` for none; plan point in `a`, `b`).
+    Cap(u32, bool, u32),
 }
 
 /// The rows `lo..hi` of a column whose rays meet `hit` before the floor or
@@ -430,11 +433,11 @@ impl SensorSuite {
     /// A point's linear colour is `exposure * reflectance * irradiance` (see
     /// [`super::shading::Lighting::irradiance`]), plus sensor noise of
     /// `noise_sigma` per channel, clamped to 0..1 and encoded to sRGB. The
-    /// irradiance of walls, floors and ceilings is computed for runs of rows
-    /// that show the same surface at once, to a relative error below 1e-6
+    /// irradiance of walls, floors, ceilings and the tops and bottoms of
+    /// solids is computed for runs of rows that show the same surface at
+    /// once, to a relative error below 1e-6
     /// ([`super::shading::Lighting::wall_irradiance_rows`]; about two channels
-    /// in a million land one code away from the `f64` sum); caps of solids
-    /// take the `f64` sum.
+    /// in a million land one code away from the `f64` sum).
     #[inline(always)]
     pub(crate) fn render_ring(
         &self,
@@ -471,6 +474,7 @@ impl SensorSuite {
         let floor_terms = plane_terms(0.0, true);
         let ceiling_terms = plane_terms(ceiling, false);
         let mut wall_terms: Vec<WallTerm> = Vec::with_capacity(self.lighting.lights.len());
+        let mut cap_terms: Vec<PlaneTerm> = Vec::with_capacity(self.lighting.lights.len());
         // Per row, fixed for the frame: where the row's ray meets the floor
         // or the ceiling (infinity for neither), and which it is.
         let planes: Vec<(f64, bool)> = tables
@@ -544,7 +548,14 @@ impl SensorSuite {
                             let z = if t < 0.0 { hit.z_max } else { hit.z_min };
                             let d = ((z - cam_h) / t).clamp(0.0, hit.distance);
                             let p = [origin[0] + dir[0] * d, origin[1] + dir[1] * d];
-                            linear[r] = self.shade_cap(hit, p, z, t < 0.0, state);
+                            rows.a[r] = p[0];
+                            rows.b[r] = p[1];
+                            let room = self.rooms.room_at(p).map_or(u32::MAX, |r| r as u32);
+                            let what = Shows::Cap(k as u32, t < 0.0, room);
+                            match runs.last_mut() {
+                                Some((_, r1, last)) if *r1 == r && *last == what => *r1 = r + 1,
+                                _ => runs.push((r, r + 1, what)),
+                            }
                         }
                     } else {
                         for (a, &t) in rows.a[x..y].iter_mut().zip(&tables.slopes[x..y]) {
@@ -621,17 +632,28 @@ impl SensorSuite {
                         };
                         let (x, y, e) = rows.run_xy(r0, r1);
                         self.lighting.plane_irradiance_rows(terms, x, y, e);
-                        let appearance = &self.appearances[material];
-                        for (i, lin) in linear[r0..r1].iter_mut().enumerate() {
-                            let r = r0 + i;
-                            let reflectance = appearance.reflectance(rows.a[r], rows.b[r]);
-                            let e = rows.irradiance(i);
-                            *lin = [
-                                reflectance[0] * e[0],
-                                reflectance[1] * e[1],
-                                reflectance[2] * e[2],
-                            ];
-                        }
+                        self.reflect_plane(material, &rows, r0, r1, &mut linear);
+                    }
+                    Shows::Cap(k, top, room) => {
+                        // Lit as a floor or ceiling at the solid's top or
+                        // bottom, by the lights of its room.
+                        let hit = &hits[k as usize];
+                        let lights: &[u16] = match self.lighting.room_lights.get(room as usize) {
+                            Some(lights) => lights,
+                            None => &self.lighting.all_lights,
+                        };
+                        let z = if top { hit.z_max } else { hit.z_min };
+                        self.lighting.plane_terms(
+                            z,
+                            top,
+                            lights,
+                            &state.light_levels,
+                            origin,
+                            &mut cap_terms,
+                        );
+                        let (x, y, e) = rows.run_xy(r0, r1);
+                        self.lighting.plane_irradiance_rows(&cap_terms, x, y, e);
+                        self.reflect_plane(hit.material, &rows, r0, r1, &mut linear);
                     }
                 }
             }
@@ -693,29 +715,28 @@ impl SensorSuite {
         }
     }
 
-    /// Linear radiance of the horizontal top (`top` true) or bottom of a
-    /// solid at plan point `p`, height `z`: its material, textured by plan
-    /// position, lit by the lights of the room the point is in.
-    #[inline]
-    fn shade_cap(&self, hit: &Hit, p: [f64; 2], z: f64, top: bool, state: &WorldState) -> [f64; 3] {
-        let reflectance = self.appearances[hit.material].reflectance(p[0], p[1]);
-        let lights: &[u16] = match self.rooms.room_at(p) {
-            Some(room) => &self.lighting.room_lights[room],
-            None => &self.lighting.all_lights,
-        };
-        let normal = if top {
-            [0.0, 0.0, 1.0]
-        } else {
-            [0.0, 0.0, -1.0]
-        };
-        let e = self
-            .lighting
-            .irradiance([p[0], p[1], z], normal, lights, &state.light_levels);
-        [
-            reflectance[0] * e[0],
-            reflectance[1] * e[1],
-            reflectance[2] * e[2],
-        ]
+    /// The linear colour of rows `r0..r1` of a run on a horizontal surface
+    /// of `material`, from their plan points and irradiance in `rows`.
+    #[inline(always)]
+    fn reflect_plane(
+        &self,
+        material: usize,
+        rows: &RowBuffers,
+        r0: usize,
+        r1: usize,
+        linear: &mut [[f64; 3]],
+    ) {
+        let appearance = &self.appearances[material];
+        for (i, lin) in linear[r0..r1].iter_mut().enumerate() {
+            let r = r0 + i;
+            let reflectance = appearance.reflectance(rows.a[r], rows.b[r]);
+            let e = rows.irradiance(i);
+            *lin = [
+                reflectance[0] * e[0],
+                reflectance[1] * e[1],
+                reflectance[2] * e[2],
+            ];
+        }
     }
 }
 
