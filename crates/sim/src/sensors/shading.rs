@@ -181,6 +181,65 @@ impl LatticeTable {
         let bottom = c + (d - c) * tx;
         top + (bottom - top) * ty
     }
+
+    /// [`LatticeTable::noise`] along the line `x` (in lattice units), for
+    /// one `y` after another: what depends on `x` alone is computed once, and
+    /// the two rows of the lattice a point lies between are kept for the
+    /// next point between the same two.
+    #[inline(always)]
+    fn column(&self, x: f64, seed: u64) -> LatticeColumn<'_> {
+        let fx = x.floor();
+        let jx = (fx as i64).wrapping_sub(self.ix0);
+        let s = |t: f64| t * t * (3.0 - 2.0 * t);
+        LatticeColumn {
+            table: self,
+            x,
+            seed,
+            inside: jx >= 0 && (jx as usize) + 1 < self.nx,
+            jx: jx as usize,
+            tx: s(x - fx),
+            rows: (i64::MIN, 0.0, 0.0),
+        }
+    }
+}
+
+/// [`LatticeTable::column`]: the value noise up one line of constant `x`.
+struct LatticeColumn<'a> {
+    table: &'a LatticeTable,
+    x: f64,
+    seed: u64,
+    /// Whether `x` is inside the table's box.
+    inside: bool,
+    /// The lattice column left of `x`, in the table.
+    jx: usize,
+    /// The smoothed fraction of `x`.
+    tx: f64,
+    /// The last lattice row used, and the values interpolated along `x` on
+    /// it and on the next row.
+    rows: (i64, f64, f64),
+}
+
+impl LatticeColumn<'_> {
+    /// [`LatticeTable::noise`] at `(x, y)`, bit for bit.
+    #[inline(always)]
+    fn noise(&mut self, y: f64) -> f64 {
+        let fy = y.floor();
+        let jy = (fy as i64).wrapping_sub(self.table.iy0);
+        if !(self.inside && jy >= 0 && (jy as usize) + 1 < self.table.ny) {
+            return value_noise(self.x, y, self.seed);
+        }
+        if jy != self.rows.0 {
+            let (values, nx) = (&self.table.values, self.table.nx);
+            let k = jy as usize * nx + self.jx;
+            let (a, b) = (values[k], values[k + 1]);
+            let (c, d) = (values[k + nx], values[k + nx + 1]);
+            let tx = self.tx;
+            self.rows = (jy, a + (b - a) * tx, c + (d - c) * tx);
+        }
+        let (_, top, bottom) = self.rows;
+        let s = |t: f64| t * t * (3.0 - 2.0 * t);
+        top + (bottom - top) * s(y - fy)
+    }
 }
 
 /// A texture with its colours in linear light.
@@ -350,13 +409,22 @@ impl Appearance {
             Pattern::Noise(_, amplitude, seed) => {
                 let inverse = self.inverse_scale;
                 let x = u * inverse;
-                for (o, &vi) in out.iter_mut().zip(v) {
-                    let n = match &self.lattice {
-                        Some(table) => table.noise(x, vi * inverse, *seed),
-                        None => value_noise(x, vi * inverse, *seed),
-                    };
+                let shade = |n: f64| {
                     let k = 1.0 + amplitude * (2.0 * n - 1.0);
-                    *o = self.base.map(|b| b * k);
+                    self.base.map(|b| b * k)
+                };
+                match &self.lattice {
+                    Some(table) => {
+                        let mut column = table.column(x, *seed);
+                        for (o, &vi) in out.iter_mut().zip(v) {
+                            *o = shade(column.noise(vi * inverse));
+                        }
+                    }
+                    None => {
+                        for (o, &vi) in out.iter_mut().zip(v) {
+                            *o = shade(value_noise(x, vi * inverse, *seed));
+                        }
+                    }
                 }
             }
             _ => {
@@ -930,6 +998,54 @@ mod tests {
         // By hand: 2 m away (d2 = 4) the share is w / 8; at the light, none.
         assert_eq!(falloff(3.0, 4.0), 0.375);
         assert_eq!(falloff(1.0, 1e-12), 0.0);
+    }
+
+    #[test]
+    fn a_column_of_reflectances_is_the_reflectance_of_each_point() {
+        // Every pattern, noise with and without its lattice table, heights
+        // that go down, back up and jump across lattice rows, and points
+        // outside the table's box on either axis: bit for bit.
+        let textures = [
+            r##"{ kind = "noise", scale = 0.3, amplitude = 0.1, seed = 5 }"##,
+            r##"{ kind = "noise", scale = 1.0, amplitude = 0.5, seed = 9 }"##,
+            r##"{ kind = "stripes", period = 2.0, width = 1.1, colour = "#8d949b" }"##,
+            r##"{ kind = "stripes", period = 0.5, width = 0.2, colour = "#8d949b", direction = "horizontal" }"##,
+            r##"{ kind = "checks", size = 0.15, colour = "#7aa6c2" }"##,
+            r##"{ kind = "poster", offset = 0.5, elevation = 1.0, width = 2.0, height = 1.2, colour = "#b5542d" }"##,
+            r##"{ kind = "plain" }"##,
+        ];
+        let v: Vec<f64> = (0..60)
+            .map(|i| 2.6 - 0.047 * i as f64)
+            .chain([0.4, 0.41, 1.9, -0.2, -7.5, 3.3, 14.0, 0.0])
+            .collect();
+        for texture in textures {
+            let material: worlds::Material = toml::from_str(&format!(
+                "name = \"m\"\ncolour = \"#d8d4c8\"\ntexture = {texture}"
+            ))
+            .expect("test material parses");
+            let plain = Appearance::of(&material).unwrap();
+            let mut tabled = plain.clone();
+            tabled.tabulate_noise(-1.0, 5.0);
+            assert_eq!(
+                tabled.lattice.is_some(),
+                texture.contains("noise"),
+                "{texture}"
+            );
+            for appearance in [&plain, &tabled] {
+                for u in [0.05, 0.77, 3.1, 4.9, -3.0, 12.5] {
+                    let mut out = vec![[0.0; 3]; v.len()];
+                    appearance.reflectance_column(u, &v, &mut out);
+                    for (o, &vi) in out.iter().zip(&v) {
+                        let want = appearance.reflectance(u, vi);
+                        assert_eq!(
+                            o.map(f64::to_bits),
+                            want.map(f64::to_bits),
+                            "{texture} at ({u}, {vi})"
+                        );
+                    }
+                }
+            }
+        }
     }
 
     fn lighting() -> Lighting {
