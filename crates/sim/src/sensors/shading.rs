@@ -768,9 +768,9 @@ impl Lighting {
 
     /// [`Lighting::irradiance`] of the wall point the `terms` were made for
     /// at each height of `z`, into `e` (one slice per channel), to a
-    /// relative error below 1e-6, [`ROW_BLOCK`]
-    /// heights at a time: `z` and each slice of `e` are as long as a whole
-    /// number of blocks (pad the rows past the last with any finite height;
+    /// relative error below 1e-6, several heights at a time: `z` and each
+    /// slice of `e` are as long as a whole number of blocks of
+    /// [`ROW_BLOCK`] (pad the rows past the last with any finite height;
     /// their irradiance is computed and is meaningless).
     ///
     /// Each light's share is computed in `f32`: the height difference as the
@@ -784,34 +784,50 @@ impl Lighting {
     /// left out, as in [`Lighting::irradiance`].
     #[inline(always)]
     pub fn wall_irradiance_rows(&self, terms: &[WallTerm], z: &[f64], e: [&mut [f64]; 3]) {
-        assert!(z.len().is_multiple_of(LANES), "rows in whole blocks");
+        assert!(z.len().is_multiple_of(ROW_BLOCK), "rows in whole blocks");
+        let wide = z.len() - z.len() % LANES;
+        let (z, z_tail) = z.split_at(wide);
         let [er, eg, eb] = e;
+        let ((er, er_tail), (eg, eg_tail), (eb, eb_tail)) = (
+            er.split_at_mut(wide),
+            eg.split_at_mut(wide),
+            eb.split_at_mut(wide),
+        );
         let blocks = z
             .chunks_exact(LANES)
             .zip(er.chunks_exact_mut(LANES))
             .zip(eg.chunks_exact_mut(LANES).zip(eb.chunks_exact_mut(LANES)));
         for ((z, er), (eg, eb)) in blocks {
-            let [zh, zl] = split_block(z.try_into().expect("a whole block"), 0.0);
-            let mut sums = [[0f32; LANES]; 3];
-            for t in terms {
-                let ([th, tl], h2, [w, pr, pg, pb]) = (t.z, t.h2, t.weight_power);
-                for i in 0..LANES {
-                    let dz = (th - zh[i]) + (tl - zl[i]);
-                    let k = falloff(w, h2 + dz * dz);
-                    sums[0][i] += k * pr;
-                    sums[1][i] += k * pg;
-                    sums[2][i] += k * pb;
-                }
-            }
-            add_to_ambient(self.ambient, &sums, [er, eg, eb]);
+            self.wall_block::<LANES>(terms, z, [er, eg, eb]);
         }
+        if !z_tail.is_empty() {
+            self.wall_block::<ROW_BLOCK>(terms, z_tail, [er_tail, eg_tail, eb_tail]);
+        }
+    }
+
+    /// [`Lighting::wall_irradiance_rows`] of one block of `N` rows.
+    #[inline(always)]
+    fn wall_block<const N: usize>(&self, terms: &[WallTerm], z: &[f64], e: [&mut [f64]; 3]) {
+        let [zh, zl] = split_block::<N>(z.try_into().expect("a whole block"), 0.0);
+        let mut sums = [[0f32; N]; 3];
+        for t in terms {
+            let ([th, tl], h2, [w, pr, pg, pb]) = (t.z, t.h2, t.weight_power);
+            for i in 0..N {
+                let dz = (th - zh[i]) + (tl - zl[i]);
+                let k = falloff(w, h2 + dz * dz);
+                sums[0][i] += k * pr;
+                sums[1][i] += k * pg;
+                sums[2][i] += k * pb;
+            }
+        }
+        add_to_ambient(self.ambient, &sums, e);
     }
 
     /// [`Lighting::irradiance`] at the plan points `(x[i], y[i])` of the
     /// plane the `terms` were made for, into `e` (one slice per
-    /// channel), to a relative error below 1e-6, [`ROW_BLOCK`] points at a
-    /// time, as [`Lighting::wall_irradiance_rows`] (the slices as long as a
-    /// whole number of blocks): each plan difference to a light is the
+    /// channel), to a relative error below 1e-6, several points at a time,
+    /// as [`Lighting::wall_irradiance_rows`] (the slices as long as a whole
+    /// number of blocks of [`ROW_BLOCK`]): each plan difference to a light is the
     /// difference of the two positions, taken relative to the terms' origin
     /// in `f64` and split into an `f32` and its `f32` remainder.
     #[inline(always)]
@@ -822,32 +838,54 @@ impl Lighting {
         y: &[f64],
         e: [&mut [f64]; 3],
     ) {
-        assert!(x.len().is_multiple_of(LANES), "points in whole blocks");
-        let origin = terms.first().map_or([0.0; 2], |t| t.origin);
+        assert!(x.len().is_multiple_of(ROW_BLOCK), "points in whole blocks");
+        let wide = x.len() - x.len() % LANES;
+        let ((x, x_tail), (y, y_tail)) = (x.split_at(wide), y.split_at(wide));
         let [er, eg, eb] = e;
+        let ((er, er_tail), (eg, eg_tail), (eb, eb_tail)) = (
+            er.split_at_mut(wide),
+            eg.split_at_mut(wide),
+            eb.split_at_mut(wide),
+        );
         let blocks = x
             .chunks_exact(LANES)
             .zip(y.chunks_exact(LANES))
             .zip(er.chunks_exact_mut(LANES))
             .zip(eg.chunks_exact_mut(LANES).zip(eb.chunks_exact_mut(LANES)));
         for (((x, y), er), (eg, eb)) in blocks {
-            let [xh, xl] = split_block(x.try_into().expect("a whole block"), origin[0]);
-            let [yh, yl] = split_block(y.try_into().expect("a whole block"), origin[1]);
-            let mut sums = [[0f32; LANES]; 3];
-            for t in terms {
-                let ([[lxh, lxl], [lyh, lyl]], dz2) = (t.xy, t.dz2);
-                let [w, pr, pg, pb] = t.weight_power;
-                for i in 0..LANES {
-                    let dx = (lxh - xh[i]) + (lxl - xl[i]);
-                    let dy = (lyh - yh[i]) + (lyl - yl[i]);
-                    let k = falloff(w, dx * dx + dy * dy + dz2);
-                    sums[0][i] += k * pr;
-                    sums[1][i] += k * pg;
-                    sums[2][i] += k * pb;
-                }
-            }
-            add_to_ambient(self.ambient, &sums, [er, eg, eb]);
+            self.plane_block::<LANES>(terms, x, y, [er, eg, eb]);
         }
+        if !x_tail.is_empty() {
+            self.plane_block::<ROW_BLOCK>(terms, x_tail, y_tail, [er_tail, eg_tail, eb_tail]);
+        }
+    }
+
+    /// [`Lighting::plane_irradiance_rows`] of one block of `N` points.
+    #[inline(always)]
+    fn plane_block<const N: usize>(
+        &self,
+        terms: &[PlaneTerm],
+        x: &[f64],
+        y: &[f64],
+        e: [&mut [f64]; 3],
+    ) {
+        let origin = terms.first().map_or([0.0; 2], |t| t.origin);
+        let [xh, xl] = split_block::<N>(x.try_into().expect("a whole block"), origin[0]);
+        let [yh, yl] = split_block::<N>(y.try_into().expect("a whole block"), origin[1]);
+        let mut sums = [[0f32; N]; 3];
+        for t in terms {
+            let ([[lxh, lxl], [lyh, lyl]], dz2) = (t.xy, t.dz2);
+            let [w, pr, pg, pb] = t.weight_power;
+            for i in 0..N {
+                let dx = (lxh - xh[i]) + (lxl - xl[i]);
+                let dy = (lyh - yh[i]) + (lyl - yl[i]);
+                let k = falloff(w, dx * dx + dy * dy + dz2);
+                sums[0][i] += k * pr;
+                sums[1][i] += k * pg;
+                sums[2][i] += k * pb;
+            }
+        }
+        add_to_ambient(self.ambient, &sums, e);
     }
 
     /// The point-independent terms of [`Lighting::irradiance`] on the
@@ -890,13 +928,15 @@ impl Lighting {
     }
 }
 
-/// Rows the row kernels light at once, one `f32` lane each.
+/// Rows the row kernels light at once where they can, one `f32` lane each.
 const LANES: usize = 8;
 
-/// Rows the row kernels ([`Lighting::wall_irradiance_rows`],
-/// [`Lighting::plane_irradiance_rows`]) light at once: their inputs and
-/// outputs are whole blocks of this many rows.
-pub const ROW_BLOCK: usize = LANES;
+/// The row kernels' ([`Lighting::wall_irradiance_rows`],
+/// [`Lighting::plane_irradiance_rows`]) inputs and outputs are whole blocks
+/// of this many rows: they light [`LANES`] rows at once, then the last
+/// block of this many if one is left (a run of 9 to 12 rows costs a block
+/// and a half, not two).
+pub const ROW_BLOCK: usize = LANES / 2;
 
 /// `v` as an `f32` and the `f32` of what that leaves (their sum is `v` to
 /// about 2^-48 of it).
@@ -908,9 +948,9 @@ fn split(v: f64) -> [f32; 2] {
 
 /// [`split`] of each of `v` less `origin`, as two blocks.
 #[inline(always)]
-fn split_block(v: &[f64; LANES], origin: f64) -> [[f32; LANES]; 2] {
-    let mut out = [[0f32; LANES]; 2];
-    for i in 0..LANES {
+fn split_block<const N: usize>(v: &[f64; N], origin: f64) -> [[f32; N]; 2] {
+    let mut out = [[0f32; N]; 2];
+    for i in 0..N {
         [out[0][i], out[1][i]] = split(v[i] - origin);
     }
     out
@@ -928,9 +968,9 @@ fn falloff(w: f32, d2: f32) -> f32 {
 /// `e[ch][i] = ambient[ch] + sums[ch][i]` for each channel, the `f32` light
 /// sums widened onto the `f64` ambient.
 #[inline(always)]
-fn add_to_ambient(ambient: [f64; 3], sums: &[[f32; LANES]; 3], e: [&mut [f64]; 3]) {
+fn add_to_ambient<const N: usize>(ambient: [f64; 3], sums: &[[f32; N]; 3], e: [&mut [f64]; 3]) {
     for ((e, sum), a) in e.into_iter().zip(sums).zip(ambient) {
-        let e: &mut [f64; LANES] = e.try_into().expect("a whole block");
+        let e: &mut [f64; N] = e.try_into().expect("a whole block");
         for (e, &v) in e.iter_mut().zip(sum) {
             *e = a + f64::from(v);
         }
@@ -1136,6 +1176,13 @@ mod tests {
         // plus light 1's (4 m in front, 3 m aside, 0.5 m down, at level 0.5).
         let z = [0.0, 0.7, 1.3, 2.5, 3.1];
         check_wall(&l, &levels, [0.0, 0.0], [1.0, 0.0], &z);
+        // Runs that end in a short block (8 + 4 rows) or are one (3 rows).
+        let many: Vec<f64> = (0..11).map(|i| 0.29 * i as f64).collect();
+        check_wall(&l, &levels, [0.0, 0.0], [1.0, 0.0], &many);
+        check_wall(&l, &levels, [0.3, -0.2], [1.0, 0.0], &many[4..7]);
+        let (xs, ys): (Vec<f64>, Vec<f64>) = many.iter().map(|&v| (v - 1.0, 0.5 * v)).unzip();
+        check_plane(&l, &levels, true, 0.0, &xs, &ys);
+        check_plane(&l, &levels, false, 2.6, &xs, &ys);
         let mut terms = Vec::new();
         l.wall_terms([0.0, 0.0], [1.0, 0.0], &l.all_lights, &levels, &mut terms);
         let [mut r, mut g, mut b] = buffers(z.len());
