@@ -227,6 +227,7 @@ enum Shows {
 /// comparisons a row-by-row test would make (negated where the bisection
 /// needs the other side, so a NaN falls where that test puts it).
 #[allow(clippy::neg_cmp_op_on_partial_ord)]
+#[inline(always)]
 fn rows_meeting(
     hit: &Hit,
     cam_h: f64,
@@ -235,11 +236,30 @@ fn rows_meeting(
     horizon: usize,
 ) -> (usize, usize) {
     let d = hit.distance;
-    let after_ceiling = planes[..horizon].partition_point(|&(d_plane, _)| !(d < d_plane));
-    let before_floor = horizon + planes[horizon..].partition_point(|&(d_plane, _)| d < d_plane);
-    let below_top = slopes.partition_point(|&t| !(cam_h + d * t <= hit.z_max));
-    let above_bottom = slopes.partition_point(|&t| cam_h + d * t >= hit.z_min);
-    (after_ceiling.max(below_top), before_floor.min(above_bottom))
+    let lo = planes[..horizon].partition_point(|&(d_plane, _)| !(d < d_plane));
+    let hi = horizon + planes[horizon..].partition_point(|&(d_plane, _)| d < d_plane);
+    if lo >= hi {
+        return (lo, hi);
+    }
+    // Within those rows, the heights' bounds: often the first row is not
+    // above the top and the last not below the bottom, and then (heights
+    // falling) none is, without a search.
+    let below_top = |t: f64| cam_h + d * t <= hit.z_max;
+    let above_bottom = |t: f64| cam_h + d * t >= hit.z_min;
+    let lo = if below_top(slopes[lo]) {
+        lo
+    } else {
+        lo + slopes[lo..hi].partition_point(|&t| !below_top(t))
+    };
+    if lo >= hi {
+        return (lo, hi);
+    }
+    let hi = if above_bottom(slopes[hi - 1]) {
+        hi
+    } else {
+        lo + slopes[lo..hi].partition_point(|&t| above_bottom(t))
+    };
+    (lo, hi)
 }
 
 /// Scratch rows of one column: two coordinates per row and the irradiance
