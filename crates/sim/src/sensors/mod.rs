@@ -324,22 +324,20 @@ impl SensorSuite {
             }
             _ => (None, None),
         };
-        let sonar = self
-            .config
-            .sonar
-            .as_ref()
-            .zip(self.sonar_rays.as_ref())
-            .map(|(config, rays)| {
-                sonar::scan(
-                    config,
-                    rays,
-                    &view,
-                    &self.acoustics,
-                    pose,
-                    compass_error,
-                    &mut ChaCha8Rng::seed_from_u64(sonar_seed),
-                )
-            });
+        // Not a closure: a closure's body would not be built for the
+        // processor `capture_avx2` is.
+        let sonar = match (&self.config.sonar, &self.sonar_rays) {
+            (Some(config), Some(rays)) => Some(sonar::scan(
+                config,
+                rays,
+                &view,
+                &self.acoustics,
+                pose,
+                compass_error,
+                &mut ChaCha8Rng::seed_from_u64(sonar_seed),
+            )),
+            _ => None,
+        };
         let laser = self.config.laser.as_ref().map(|config| {
             laser::scan(
                 config,

@@ -92,6 +92,7 @@ impl Default for SonarConfig {
 /// a Gaussian for noise) are made for every reading whatever the
 /// probabilities, so a fault set to zero leaves the others' draws unchanged
 /// and the reading exactly ideal.
+#[inline(always)]
 pub(crate) fn scan(
     config: &SonarConfig,
     rays: &SonarRays,
