@@ -519,7 +519,6 @@ impl SensorSuite {
         let mut linear = vec![[0.0f64; 3]; h];
         let mut values = vec![[0.0f64; 3]; h];
         let mut codes = vec![[0u8; 3]; h];
-        let mut hashes = vec![0u64; h];
         let mut deviates = vec![[0f32; 3]; h];
         let table = gaussian_table();
         for (c, rel) in tables.columns.iter().enumerate() {
@@ -686,16 +685,13 @@ impl SensorSuite {
                 // `(r * w + c) * m`, row by row.
                 let step = (w as u64).wrapping_mul(m);
                 let mut product = (c as u64).wrapping_mul(m);
-                // The hashes first (independent, so they overlap), then the
-                // look-ups.
-                for h in hashes.iter_mut() {
-                    *h = mix64(key ^ product);
-                    product = product.wrapping_add(step);
-                }
-                // Then the look-ups, then the arithmetic on flat arrays
+                // The hashes and look-ups (scalar: the compiler would
+                // vectorise the hashes alone, emulating 64-bit products at
+                // three times the cost), then the arithmetic on flat arrays
                 // (which vectorises).
-                for (n, &h) in deviates.iter_mut().zip(&hashes) {
-                    *n = noise_of_hash(table, h);
+                for n in deviates.iter_mut() {
+                    *n = noise_of_hash(table, mix64(key ^ product));
+                    product = product.wrapping_add(step);
                 }
                 let flat = values.as_flattened_mut().iter_mut();
                 for ((v, &lin), &n) in flat.zip(linear.as_flattened()).zip(deviates.as_flattened())
