@@ -556,6 +556,21 @@ fn lights_off_darken_the_ring() {
     assert_eq!(dark2, dark);
 }
 
+/// [`box_room`] with a red crate 0.5 m high across it at x = 2.0 .. 2.4.
+fn crate_room(ambient: f64, extra: &str) -> worlds::World {
+    const CRATE: &str = r##"
+        [[materials]]
+        name = "red"
+        colour = "#ff0000"
+        [[furniture]]
+        name = "crate"
+        shape = { kind = "box", centre = [2.2, 1.5], size = [0.4, 2.0] }
+        height = 0.5
+        material = "red"
+        "##;
+    box_room(ambient, &format!("{CRATE}{extra}"))
+}
+
 #[test]
 fn low_furniture_occludes_only_low_elevations() {
     // A red crate 0.5 m high, its near face 1 m in front of the camera
@@ -566,19 +581,7 @@ fn low_furniture_occludes_only_low_elevations() {
     // - Row 26, e = -19.75 deg, tan = 0.35904: 0.503 m at the near face, over
     //   it, 0.497 m at the far edge: it lands on the crate's top: red.
     // - Row 31, e = -27.25 deg, tan = 0.51503: 0.485 m at the near face: red.
-    let world = box_room(
-        0.6,
-        r##"
-        [[materials]]
-        name = "red"
-        colour = "#ff0000"
-        [[furniture]]
-        name = "crate"
-        shape = { kind = "box", centre = [2.2, 1.5], size = [0.4, 2.0] }
-        height = 0.5
-        material = "red"
-        "##,
-    );
+    let world = crate_room(0.6, "");
     let suite = SensorSuite::new(&world, &ideal_config()).unwrap();
     let ring = suite
         .capture(&WorldState::at(&world, 0.0), Pose2::new(1.0, 1.5, 0.0), 1)
@@ -607,21 +610,13 @@ fn a_solids_top_is_lit_as_a_floor_at_its_height() {
     //   sRGB 1.055 * 0.9468226^(1/2.4) - 0.055 = 0.976251, * 255 = 248.94.
     // - Row 27 (tan 0.3888787) at x = 2.2857479, 0.0857479 m aside: d^2 =
     //   1.0073527, irradiance 0.9890715, * 255 = 253.77.
-    let world = box_room(
+    let world = crate_room(
         0.0,
-        r##"
-        [[materials]]
-        name = "red"
-        colour = "#ff0000"
-        [[furniture]]
-        name = "crate"
-        shape = { kind = "box", centre = [2.2, 1.5], size = [0.4, 2.0] }
-        height = 0.5
-        material = "red"
+        r#"
         [[lights]]
         name = "lamp"
         position = [2.2, 1.5, 1.5]
-        "##,
+        "#,
     );
     let suite = SensorSuite::new(&world, &ideal_config()).unwrap();
     let ring = suite

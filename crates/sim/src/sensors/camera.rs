@@ -214,6 +214,36 @@ enum Shows {
     Cap(u32, bool, u32),
 }
 
+/// Row `r` showing `what` into `runs` (`(first row, one past the last, what
+/// they show)`): the last run grown by it if that ends at `r` showing the
+/// same, else a new run.
+#[inline(always)]
+fn extend_runs(runs: &mut Vec<(usize, usize, Shows)>, r: usize, what: Shows) {
+    match runs.last_mut() {
+        Some((_, r1, last)) if *r1 == r && *last == what => *r1 = r + 1,
+        _ => runs.push((r, r + 1, what)),
+    }
+}
+
+/// For each row slope of `slopes`, from a camera `cam_h` metres up under a
+/// ceiling at `ceiling` metres: the horizontal distance at which the row's
+/// ray meets the floor or the ceiling (infinity for neither), and whether
+/// it is the floor.
+fn floor_and_ceiling(slopes: &[f64], cam_h: f64, ceiling: f64) -> Vec<(f64, bool)> {
+    slopes
+        .iter()
+        .map(|&t| {
+            let d_floor = if t < 0.0 { cam_h / -t } else { f64::INFINITY };
+            let d_ceiling = if t > 0.0 {
+                (ceiling - cam_h).max(0.0) / t
+            } else {
+                f64::INFINITY
+            };
+            (d_floor.min(d_ceiling), d_floor <= d_ceiling)
+        })
+        .collect()
+}
+
 /// The rows `lo..hi` of a column whose rays meet `hit` before the floor or
 /// ceiling (at `planes[r].0`) and within its heights: the ray of row `r`, of
 /// slope `slopes[r]` from the camera at height `cam_h`, is at the height
@@ -497,21 +527,10 @@ impl SensorSuite {
         let mut cap_terms: Vec<PlaneTerm> = Vec::with_capacity(self.lighting.lights.len());
         // Per row, fixed for the frame: where the row's ray meets the floor
         // or the ceiling (infinity for neither), and which it is.
-        let planes: Vec<(f64, bool)> = tables
-            .slopes
-            .iter()
-            .map(|&t| {
-                let d_floor = if t < 0.0 { cam_h / -t } else { f64::INFINITY };
-                let d_ceiling = if t > 0.0 {
-                    (ceiling - cam_h).max(0.0) / t
-                } else {
-                    f64::INFINITY
-                };
-                (d_floor.min(d_ceiling), d_floor <= d_ceiling)
-            })
-            .collect();
-        // Per row of the current column: what it shows, the coordinates the
-        // lighting needs, and its linear colour.
+        let planes = floor_and_ceiling(&tables.slopes, cam_h, ceiling);
+        // Of the current column: its runs of rows showing one surface each,
+        // and per row the coordinates the lighting needs and its linear
+        // colour.
         let mut runs: Vec<(usize, usize, Shows)> = Vec::with_capacity(h);
         let (mut open, mut still_open) = (Vec::with_capacity(h), Vec::with_capacity(h));
         let horizon = tables.slopes.partition_point(|&t| t > 0.0);
@@ -571,10 +590,7 @@ impl SensorSuite {
                             rows.b[r] = p[1];
                             let room = self.rooms.room_at(p).map_or(u32::MAX, |r| r as u32);
                             let what = Shows::Cap(k as u32, t < 0.0, room);
-                            match runs.last_mut() {
-                                Some((_, r1, last)) if *r1 == r && *last == what => *r1 = r + 1,
-                                _ => runs.push((r, r + 1, what)),
-                            }
+                            extend_runs(&mut runs, r, what);
                         }
                     } else {
                         for (a, &t) in rows.a[x..y].iter_mut().zip(&tables.slopes[x..y]) {
@@ -601,10 +617,7 @@ impl SensorSuite {
                         continue;
                     };
                     let what = Shows::Plane(floor, room as u32);
-                    match runs.last_mut() {
-                        Some((_, r1, last)) if *r1 == r && *last == what => *r1 = r + 1,
-                        _ => runs.push((r, r + 1, what)),
-                    }
+                    extend_runs(&mut runs, r, what);
                 }
             }
             // Light each run of rows showing the same surface together.
@@ -786,18 +799,7 @@ mod tests {
             for _ in 0..2_000 {
                 let cam_h: f64 = rng.random_range(0.1..2.0);
                 let ceiling: f64 = rng.random_range(0.0..3.5);
-                let planes: Vec<(f64, bool)> = slopes
-                    .iter()
-                    .map(|&t| {
-                        let d_floor = if t < 0.0 { cam_h / -t } else { f64::INFINITY };
-                        let d_ceiling = if t > 0.0 {
-                            (ceiling - cam_h).max(0.0) / t
-                        } else {
-                            f64::INFINITY
-                        };
-                        (d_floor.min(d_ceiling), d_floor <= d_ceiling)
-                    })
-                    .collect();
+                let planes = floor_and_ceiling(slopes, cam_h, ceiling);
                 let z_min: f64 = rng.random_range(-0.5..2.0);
                 let hit = Hit {
                     distance: rng.random_range(0.0..12.0),
