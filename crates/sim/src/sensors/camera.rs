@@ -102,6 +102,9 @@ pub(crate) struct CameraTables {
     columns: Vec<[f64; 2]>,
     /// `tan` of each row's elevation, row 0 highest.
     slopes: Vec<f64>,
+    /// The first row whose slope is not above 0 (below the rows that may
+    /// see the ceiling).
+    horizon: usize,
     /// For each donut pixel, the ring pixel it shows, or `u32::MAX` outside the mask.
     donut: Option<(usize, Vec<u32>)>,
 }
@@ -122,7 +125,7 @@ impl CameraTables {
             })
             .collect();
         let step = (config.elevation_top_deg - config.elevation_bottom_deg) / config.height as f64;
-        let slopes = (0..config.height)
+        let slopes: Vec<f64> = (0..config.height)
             .map(|r| {
                 (config.elevation_top_deg - (r as f64 + 0.5) * step)
                     .to_radians()
@@ -135,6 +138,7 @@ impl CameraTables {
             .map(|d| (d.size, donut_map(config, d)));
         Self {
             columns,
+            horizon: slopes.partition_point(|&t| t > 0.0),
             slopes,
             donut,
         }
@@ -533,7 +537,6 @@ impl SensorSuite {
         // colour.
         let mut runs: Vec<(usize, usize, Shows)> = Vec::with_capacity(h);
         let (mut open, mut still_open) = (Vec::with_capacity(h), Vec::with_capacity(h));
-        let horizon = tables.slopes.partition_point(|&t| t > 0.0);
         let mut rows = RowBuffers::new(h);
         let mut linear = vec![[0.0f64; 3]; h];
         let mut values = vec![[0.0f64; 3]; h];
@@ -556,7 +559,7 @@ impl SensorSuite {
                 if open.is_empty() {
                     break;
                 }
-                let (lo, hi) = rows_meeting(hit, cam_h, &tables.slopes, &planes, horizon);
+                let (lo, hi) = rows_meeting(hit, cam_h, &tables.slopes, &planes, tables.horizon);
                 if lo >= hi {
                     continue;
                 }
@@ -795,7 +798,7 @@ mod tests {
             // ceiling.
             assert!(height != 5 || tables.slopes[2] == 0.0);
             let slopes = &tables.slopes;
-            let horizon = slopes.partition_point(|&t| t > 0.0);
+            let horizon = tables.horizon;
             for _ in 0..2_000 {
                 let cam_h: f64 = rng.random_range(0.1..2.0);
                 let ceiling: f64 = rng.random_range(0.0..3.5);

@@ -324,7 +324,7 @@ impl SensorSuite {
             }
             _ => (None, None),
         };
-        // Not a closure: a closure's body would not be built for the
+        // Not closures: a closure's body would not be built for the
         // processor `capture_avx2` is.
         let sonar = match (&self.config.sonar, &self.sonar_rays) {
             (Some(config), Some(rays)) => Some(sonar::scan(
@@ -338,14 +338,16 @@ impl SensorSuite {
             )),
             _ => None,
         };
-        let laser = self.config.laser.as_ref().map(|config| {
-            laser::scan(
+        #[allow(clippy::manual_map)] // `map` would take a closure (above)
+        let laser = match &self.config.laser {
+            Some(config) => Some(laser::scan(
                 config,
                 &view,
                 pose,
                 &mut ChaCha8Rng::seed_from_u64(laser_seed),
-            )
-        });
+            )),
+            None => None,
+        };
         Captured {
             ring,
             donut,

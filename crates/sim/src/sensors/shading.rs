@@ -175,8 +175,7 @@ impl LatticeTable {
         let k = jy as usize * self.nx + jx as usize;
         let (a, b) = (self.values[k], self.values[k + 1]);
         let (c, d) = (self.values[k + self.nx], self.values[k + self.nx + 1]);
-        let s = |t: f64| t * t * (3.0 - 2.0 * t);
-        let (tx, ty) = (s(x - fx), s(y - fy));
+        let (tx, ty) = (smoothstep(x - fx), smoothstep(y - fy));
         let top = a + (b - a) * tx;
         let bottom = c + (d - c) * tx;
         top + (bottom - top) * ty
@@ -190,14 +189,13 @@ impl LatticeTable {
     fn column(&self, x: f64, seed: u64) -> LatticeColumn<'_> {
         let fx = x.floor();
         let jx = (fx as i64).wrapping_sub(self.ix0);
-        let s = |t: f64| t * t * (3.0 - 2.0 * t);
         LatticeColumn {
             table: self,
             x,
             seed,
             inside: jx >= 0 && (jx as usize) + 1 < self.nx,
             jx: jx as usize,
-            tx: s(x - fx),
+            tx: smoothstep(x - fx),
             rows: (i64::MIN, 0.0, 0.0),
         }
     }
@@ -237,8 +235,7 @@ impl LatticeColumn<'_> {
             self.rows = (jy, a + (b - a) * tx, c + (d - c) * tx);
         }
         let (_, top, bottom) = self.rows;
-        let s = |t: f64| t * t * (3.0 - 2.0 * t);
-        top + (bottom - top) * s(y - fy)
+        top + (bottom - top) * smoothstep(y - fy)
     }
 }
 
@@ -397,6 +394,14 @@ impl Appearance {
         });
     }
 
+    /// The reflectance of value noise `n` (in 0..1) of `amplitude`: the
+    /// base times `1 + amplitude * (2 n - 1)`.
+    #[inline(always)]
+    fn noise_shade(&self, amplitude: f64, n: f64) -> [f64; 3] {
+        let k = 1.0 + amplitude * (2.0 * n - 1.0);
+        self.base.map(|b| b * k)
+    }
+
     /// [`Appearance::reflectance`] at `(u, v[i])` for each `i` (a run of
     /// heights up one vertical line of a wall), into `out`, bit for bit; the
     /// pattern is matched once and what depends on `u` alone is computed once.
@@ -409,10 +414,7 @@ impl Appearance {
             Pattern::Noise(_, amplitude, seed) => {
                 let inverse = self.inverse_scale;
                 let x = u * inverse;
-                let shade = |n: f64| {
-                    let k = 1.0 + amplitude * (2.0 * n - 1.0);
-                    self.base.map(|b| b * k)
-                };
+                let shade = |n: f64| self.noise_shade(*amplitude, n);
                 match &self.lattice {
                     Some(table) => {
                         let mut column = table.column(x, *seed);
@@ -468,8 +470,7 @@ impl Appearance {
                     Some(table) => table.noise(x, y, *seed),
                     None => value_noise(x, y, *seed),
                 };
-                let k = 1.0 + amplitude * (2.0 * n - 1.0);
-                self.base.map(|b| b * k)
+                self.noise_shade(*amplitude, n)
             }
             Pattern::Poster(offset, elevation, width, height, colour) => {
                 if u >= *offset && u <= offset + width && v >= *elevation && v <= elevation + height
@@ -498,12 +499,17 @@ fn lattice(ix: i64, iy: i64, seed: u64) -> f64 {
     (h >> 11) as f64 / (1u64 << 53) as f64
 }
 
+/// The smoothstep `3 t^2 - 2 t^3` of `t` in 0..1, as `t * t * (3 - 2 t)`.
+#[inline(always)]
+fn smoothstep(t: f64) -> f64 {
+    t * t * (3.0 - 2.0 * t)
+}
+
 /// Value noise in 0..1: lattice values at integer points, smoothstep-interpolated.
 pub fn value_noise(x: f64, y: f64, seed: u64) -> f64 {
     let (fx, fy) = (x.floor(), y.floor());
     let (ix, iy) = (fx as i64, fy as i64);
-    let s = |t: f64| t * t * (3.0 - 2.0 * t);
-    let (tx, ty) = (s(x - fx), s(y - fy));
+    let (tx, ty) = (smoothstep(x - fx), smoothstep(y - fy));
     let a = lattice(ix, iy, seed);
     let b = lattice(ix + 1, iy, seed);
     let c = lattice(ix, iy + 1, seed);
