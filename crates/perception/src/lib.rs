@@ -1,8 +1,9 @@
 //! Place recognition over panoramic colour rings and sonar scans.
 //!
-//! `perception` owns the observation types ([`Observation`], [`Ring`],
-//! [`SonarScan`], [`LaserScan`], [`Frame`]) and every recogniser from the
-//! three papers, behind one interface, [`Recogniser`]: learn from a labelled
+//! `perception` holds every recogniser from the three papers, behind one
+//! interface, [`Recogniser`]. They read the observation types of the
+//! `observations` crate ([`Observation`], [`Ring`], [`SonarScan`],
+//! [`LaserScan`], [`Frame`]; re-exported here): learn from a labelled
 //! [`TrainingRun`], then [`Recogniser::respond`] to each test observation. It
 //! knows nothing of the simulator, so it runs on real recorded data too.
 //!

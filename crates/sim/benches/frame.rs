@@ -17,7 +17,7 @@
 //! prints their ratio pass by pass.
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use perception::Pose2;
+use observations::Pose2;
 use rayon::prelude::*;
 use sim::sensors::{CameraConfig, SonarConfig};
 use sim::{SensorConfig, SensorSuite, WorldState};

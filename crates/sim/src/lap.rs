@@ -37,7 +37,7 @@
 use crate::SimError;
 use crate::error::OffPlan;
 use crate::robot::{RobotConfig, wrap_angle};
-use perception::Pose2;
+use observations::Pose2;
 use worlds::{Route, World};
 
 /// Distance between checkpoints along a wall-following lap's trace, in

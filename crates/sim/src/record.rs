@@ -43,7 +43,7 @@ use crate::scene::Scene;
 use crate::sensors::background::{BackgroundSensing, Job, Sensed};
 use crate::sensors::{Captured, Donut, OdometryModel, SensorConfig, SensorSuite};
 use crate::{SimError, WorldState};
-use perception::{Frame, GroundTruth, Locations, Observation, Pose2};
+use observations::{Frame, GroundTruth, Locations, Observation, Pose2};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeSet;
 use std::sync::Arc;
@@ -128,7 +128,7 @@ pub struct Progress {
     pub total: u64,
 }
 
-/// What a frame carries besides the [`perception::Frame`].
+/// What a frame carries besides the [`observations::Frame`].
 #[derive(Clone, Debug, PartialEq)]
 pub struct FrameExtras {
     /// The room the true position lies in; `None` when outside every room polygon.

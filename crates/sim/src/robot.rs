@@ -68,7 +68,7 @@
 //! the planned lap in order, and checks the lap's length against the plan.
 
 use crate::SimError;
-use perception::Pose2;
+use observations::Pose2;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::{FRAC_PI_2, PI, TAU};
 use worlds::Side;

@@ -22,7 +22,7 @@
 //! wall it grazes instead of sticking to it.
 
 use crate::{SimError, WorldState};
-use perception::Pose2;
+use observations::Pose2;
 use rapier3d::prelude::*;
 use serde::{Deserialize, Serialize};
 use worlds::{Shape, World};

@@ -5,7 +5,7 @@
 use super::target::{Target, remove_partial};
 use super::{DatasetError, Manifest, SensorSizes};
 use crate::record::{FrameExtras, Recording, SimConfig};
-use perception::{Frame, Locations};
+use observations::{Frame, Locations};
 use rayon::prelude::*;
 use std::fs;
 use std::io::{BufWriter, Write};

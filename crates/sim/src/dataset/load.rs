@@ -5,7 +5,7 @@ use super::folder::digest;
 use super::{DatasetError, Manifest, SensorSizes};
 use crate::record::{FrameExtras, Recording, room_locations};
 use crate::sensors::Donut;
-use perception::{
+use observations::{
     Frame, GroundTruth, LaserScan, Locations, Observation, Pose2, Ring, SonarReading, SonarScan,
 };
 use std::collections::BTreeMap;

@@ -5,7 +5,7 @@ use super::DatasetError;
 use super::cdr;
 use super::target::{Target, remove_partial};
 use crate::record::{FrameExtras, Recording};
-use perception::Frame;
+use observations::Frame;
 use std::collections::BTreeMap;
 use std::fs;
 use std::io::BufWriter;

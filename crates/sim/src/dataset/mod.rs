@@ -54,7 +54,7 @@ pub use target::write_file_atomically;
 
 use crate::SimError;
 use crate::record::{FrameExtras, FrameSink, RunSummary, SimConfig};
-use perception::Frame;
+use observations::Frame;
 use std::path::{Path, PathBuf};
 use thiserror::Error;
 

@@ -10,7 +10,7 @@
 
 use super::{Captured, SensorSuite, camera::RawRing};
 use crate::WorldState;
-use perception::Pose2;
+use observations::Pose2;
 use rayon::prelude::*;
 use std::collections::VecDeque;
 use std::sync::{Arc, Condvar, Mutex, MutexGuard, PoisonError};

@@ -324,7 +324,7 @@ use super::SensorSuite;
 use super::shading::{PlaneTerm, ROW_BLOCK, WallTerm, mix64};
 use crate::WorldState;
 use crate::geometry::{Hit, Owner, View};
-use perception::{Pose2, Ring};
+use observations::{Pose2, Ring};
 
 /// What the camera precomputes from its configuration: each column's
 /// direction relative to the heading, each row's elevation slope, and the
@@ -346,7 +346,7 @@ impl CameraTables {
     /// The tables for `config`.
     ///
     /// Column `c` looks along azimuth `c * 360 / width` degrees,
-    /// counter-clockwise from the heading (as [`perception::Ring`] says); row
+    /// counter-clockwise from the heading (as [`observations::Ring`] says); row
     /// `r` along elevation `top - (r + 0.5) * (top - bottom) / height`: the
     /// band from `elevation_bottom_deg` to `elevation_top_deg` is divided into
     /// `height` equal rows, each sampled at its centre.

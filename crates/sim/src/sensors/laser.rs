@@ -2,7 +2,7 @@
 
 use super::gaussian;
 use crate::geometry::View;
-use perception::{LaserScan, Pose2};
+use observations::{LaserScan, Pose2};
 use rand::Rng;
 use serde::{Deserialize, Serialize};
 

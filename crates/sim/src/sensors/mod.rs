@@ -56,7 +56,7 @@ pub use sonar::SonarConfig;
 
 use crate::geometry::{Plan, RoomIndex};
 use crate::{SimError, WorldState};
-use perception::{LaserScan, Pose2, Ring, SonarScan};
+use observations::{LaserScan, Pose2, Ring, SonarScan};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
@@ -307,7 +307,7 @@ impl SensorSuite {
     /// basic operation or the same library call either way (no fused
     /// multiply-adds), so the bits are the same on every processor. The
     /// workspace's one switch, `PLACEBENCH_PORTABLE`
-    /// ([`perception::kernels::vector_paths`]), forces the baseline code.
+    /// ([`observations::dispatch::vector_paths`]), forces the baseline code.
     ///
     /// With the camera's automatic controls on, the ring is developed with
     /// gains settled on this frame alone (a camera that has looked at the
@@ -334,7 +334,7 @@ impl SensorSuite {
         frame_seed: u64,
     ) -> (Captured, Option<camera::RawRing>) {
         #[cfg(target_arch = "x86_64")]
-        if perception::kernels::vector_paths().avx2 {
+        if observations::dispatch::vector_paths().avx2 {
             // SAFETY: `vector_paths().avx2` is true only when the processor
             // reports AVX2.
             return unsafe { self.capture_avx2(state, pose, frame_seed) };

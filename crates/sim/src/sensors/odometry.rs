@@ -1,6 +1,6 @@
 //! Wheel odometry with systematic and random drift.
 
-use perception::Pose2;
+use observations::Pose2;
 use serde::{Deserialize, Serialize};
 
 /// Odometry of a synchro-drive Nomad 200: each motion is split into a turn,

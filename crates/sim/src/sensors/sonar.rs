@@ -3,7 +3,7 @@
 use super::echoes::{self, EchoModel, Target, TargetKind};
 use super::{Acoustics, gaussian, uniform};
 use crate::geometry::{Plan, View, cross, dot, sub};
-use perception::{Pose2, SonarReading, SonarScan};
+use observations::{Pose2, SonarReading, SonarScan};
 use rand::Rng;
 use serde::{Deserialize, Serialize};
 
