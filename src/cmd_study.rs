@@ -410,13 +410,15 @@ fn bench_sweep(args: &BenchArgs) -> Result<()> {
                 scenarios::sweep::run(&plan, &mut db, scenarios::sweep::Shard::WHOLE, &|_| {})
             })?;
             println!(
-                "run {} with {jobs} job(s): {} points in {:.1} s wall, {:.1} points/s; SQLite writes {:.3} s, {:.2} % of the wall time",
+                "run {} with {jobs} job(s): {} points in {:.1} s wall, {:.1} points/s; SQLite writes {:.3} s, {:.2} % of the wall time; rows prepared on the workers (results to JSON) {:.3} s, {:.2} % of the workers' time",
                 run + 1,
                 o.ran,
                 o.wall_s,
                 o.ran as f64 / o.wall_s,
                 o.sqlite_s,
-                100.0 * o.sqlite_s / o.wall_s
+                100.0 * o.sqlite_s / o.wall_s,
+                o.prepare_s,
+                100.0 * o.prepare_s / (o.wall_s * jobs as f64)
             );
         }
     }

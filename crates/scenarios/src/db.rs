@@ -295,7 +295,13 @@ impl Db {
         }
         // In WAL mode NORMAL is safe against a killed process (only a lost
         // power supply can lose the last commits, never corrupt).
-        conn.execute_batch("PRAGMA synchronous = NORMAL;")
+        // A checkpoint copies the log into the database and syncs both (two
+        // fsyncs, a few milliseconds each here, most of a sweep's SQLite
+        // time at SQLite's default of one every 1,000 pages). One every
+        // 10,000 pages (about 40 MB of log; about 1,500 points of the
+        // Werner sweep) keeps the log bounded and checkpoints rare; it
+        // changes nothing of what survives a kill.
+        conn.execute_batch("PRAGMA synchronous = NORMAL; PRAGMA wal_autocheckpoint = 10000;")
             .map_err(e("setting synchronous"))?;
         conn.execute_batch(SCHEMA)
             .map_err(e("creating the tables"))?;
@@ -367,23 +373,6 @@ impl Db {
             .map_err(self.err("reading scenarios"))
     }
 
-    /// Record a test's information (once).
-    pub fn put_test(
-        &self,
-        hash: &str,
-        assignment: &str,
-        seed: u64,
-        info: &TestInfo,
-    ) -> Result<(), DbError> {
-        self.conn
-            .execute(
-                "INSERT OR IGNORE INTO tests VALUES (?1, ?2, ?3, ?4, ?5)",
-                params![hash, assignment, seed as i64, info.test.name, json(info)],
-            )
-            .map_err(self.err(format!("recording test {:?}", info.test.name)))?;
-        Ok(())
-    }
-
     /// The tests of scenario `hash`: `(assignment, seed, test) → info`.
     pub fn tests(&self, hash: &str) -> Result<BTreeMap<(String, u64, String), TestInfo>, DbError> {
         let mut q = self
@@ -433,16 +422,17 @@ impl Db {
             .map_err(self.err(format!("reading point {point:?}")))
     }
 
-    /// Store one finished point, in one transaction.
-    pub fn put_point(&mut self, hash: &str, row: &PointRow) -> Result<(), DbError> {
+    /// Store one finished point whose row was prepared beforehand (see
+    /// [`PreparedPoint`]), in one transaction.
+    pub fn put_prepared(&mut self, point: &PreparedPoint) -> Result<(), DbError> {
         let path = self.path.clone();
         let e = |source| DbError::Sqlite {
             path: path.clone(),
-            what: format!("storing point {:?}", row.point),
+            what: format!("storing point {:?}", point.point),
             source,
         };
         let tx = self.conn.transaction().map_err(e)?;
-        insert_point(&tx, hash, row).map_err(e)?;
+        insert_prepared(&tx, point).map_err(e)?;
         tx.commit().map_err(e)
     }
 
@@ -526,8 +516,58 @@ impl Db {
     }
 }
 
-fn insert_point(tx: &Connection, hash: &str, row: &PointRow) -> Result<(), rusqlite::Error> {
-    let scores = row.result.scores();
+/// A point's row as the values of its columns, ready to insert: the
+/// results serialised to JSON and every column filled. Preparing it takes
+/// most of the time a stored point costs (the JSON of every response), so a
+/// sweep prepares rows on its worker threads and holds the database only to
+/// insert and commit.
+///
+/// The row of the point's test (what the test's recordings and labels
+/// were) goes in the same transaction, once per test: a point is never
+/// stored without its test.
+#[derive(Clone, Debug)]
+pub struct PreparedPoint {
+    point: String,
+    values: Vec<rusqlite::types::Value>,
+    test: std::sync::Arc<PreparedTest>,
+}
+
+impl PreparedPoint {
+    /// The row of `row`, a point of scenario `hash` in the test `test`.
+    pub fn new(hash: &str, row: &PointRow, test: std::sync::Arc<PreparedTest>) -> PreparedPoint {
+        PreparedPoint {
+            point: row.point.clone(),
+            values: point_values(hash, row),
+            test,
+        }
+    }
+}
+
+/// A test's row (see [`TestInfo`]), serialised once for all its points.
+#[derive(Clone, Debug)]
+pub struct PreparedTest {
+    hash: String,
+    assignment: String,
+    seed: i64,
+    test: String,
+    info_json: String,
+}
+
+impl PreparedTest {
+    /// The row of test `info` of scenario `hash`, run for `assignment` and `seed`.
+    pub fn new(hash: &str, assignment: &str, seed: u64, info: &TestInfo) -> PreparedTest {
+        PreparedTest {
+            hash: hash.to_string(),
+            assignment: assignment.to_string(),
+            seed: seed as i64,
+            test: info.test.name.clone(),
+            info_json: json(info),
+        }
+    }
+}
+
+/// The columns of a point's row, in the order [`point_values`] fills them.
+fn point_columns() -> Vec<&'static str> {
     let mut columns = vec![
         "scenario_hash",
         "point",
@@ -547,6 +587,12 @@ fn insert_point(tx: &Connection, hash: &str, row: &PointRow) -> Result<(), rusql
     columns.extend_from_slice(SCORE_COLUMNS);
     columns.extend_from_slice(COST_COLUMNS);
     columns.extend_from_slice(&["result_json", "software", "[commit]"]);
+    columns
+}
+
+/// The values of a point's row, column by column (see [`point_columns`]).
+fn point_values(hash: &str, row: &PointRow) -> Vec<rusqlite::types::Value> {
+    let scores = row.result.scores();
     let mut values: Vec<rusqlite::types::Value> = vec![
         hash.to_string().into(),
         row.point.clone().into(),
@@ -584,14 +630,26 @@ fn insert_point(tx: &Connection, hash: &str, row: &PointRow) -> Result<(), rusql
         Some(c) => c.to_string().into(),
         None => rusqlite::types::Value::Null,
     });
-    let marks: Vec<String> = (1..=values.len()).map(|i| format!("?{i}")).collect();
-    // The statement is compiled once per connection and reused.
-    let mut statement = tx.prepare_cached(&format!(
-        "INSERT INTO points ({}) VALUES ({})",
-        columns.join(", "),
-        marks.join(", ")
-    ))?;
-    statement.execute(rusqlite::params_from_iter(values))?;
+    values
+}
+
+fn insert_prepared(tx: &Connection, point: &PreparedPoint) -> Result<(), rusqlite::Error> {
+    static INSERT: std::sync::OnceLock<String> = std::sync::OnceLock::new();
+    let sql = INSERT.get_or_init(|| {
+        let columns = point_columns();
+        let marks: Vec<String> = (1..=columns.len()).map(|i| format!("?{i}")).collect();
+        format!(
+            "INSERT INTO points ({}) VALUES ({})",
+            columns.join(", "),
+            marks.join(", ")
+        )
+    });
+    // The statements are compiled once per connection and reused.
+    let t = &point.test;
+    tx.prepare_cached("INSERT OR IGNORE INTO tests VALUES (?1, ?2, ?3, ?4, ?5)")?
+        .execute(params![t.hash, t.assignment, t.seed, t.test, t.info_json])?;
+    let mut statement = tx.prepare_cached(sql)?;
+    statement.execute(rusqlite::params_from_iter(point.values.iter()))?;
     Ok(())
 }
 

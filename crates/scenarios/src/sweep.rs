@@ -11,7 +11,7 @@
 //! shard (a contiguous slice of the list) makes each recording it needs
 //! about once.
 
-use crate::db::{Db, DbError, PointRow, ScenarioRow, TestInfo};
+use crate::db::{Db, DbError, PointRow, PreparedPoint, PreparedTest, ScenarioRow, TestInfo};
 use crate::engine::{self, Instance, Loaded};
 use crate::error::{CheckError, CheckErrors, ScenarioError};
 use crate::recordings::RecordingCache;
@@ -444,9 +444,14 @@ pub struct Outcome {
     pub ran: usize,
     /// Wall time, in seconds.
     pub wall_s: f64,
-    /// Wall time spent in SQLite writes (from holding the connection to the
-    /// commit), in seconds.
+    /// Time spent in SQLite writes (from holding the connection to the
+    /// commit), in seconds. Writes hold the one connection in turn, so this
+    /// is the time the database was busy writing, whatever the jobs.
     pub sqlite_s: f64,
+    /// Time the worker threads spent preparing rows for SQLite (serialising
+    /// each point's results to JSON), summed over the threads, in seconds;
+    /// it runs in parallel, outside the database's lock.
+    pub prepare_s: f64,
 }
 
 /// The database row of the scenario a plan sweeps.
@@ -487,6 +492,7 @@ pub fn run(
     let skipped = in_shard - pending.len();
     let db = Mutex::new(db);
     let sqlite = Mutex::new(0.0f64);
+    let prepare = Mutex::new(0.0f64);
     let mut ran = 0usize;
     let mut at = 0;
     while at < pending.len() {
@@ -514,12 +520,13 @@ pub fn run(
                 cells: data.names.1.clone(),
                 rooms: data.names.2.clone(),
             };
-            {
-                let w = Instant::now();
-                let guard = db.lock().unwrap_or_else(|e| e.into_inner());
-                guard.put_test(&plan.hash, &assignment.label, seed, &info)?;
-                *sqlite.lock().unwrap_or_else(|e| e.into_inner()) += w.elapsed().as_secs_f64();
-            }
+            // Serialised once; stored with the test's first point.
+            let test_row = std::sync::Arc::new(PreparedTest::new(
+                &plan.hash,
+                &assignment.label,
+                seed,
+                &info,
+            ));
             // The instances to run, and the ones `like` calibrations copy from.
             let instances = &assignment.instances;
             let mut needed: Vec<usize> = these.iter().map(|p| p.instance).collect();
@@ -554,10 +561,13 @@ pub fn run(
                         result,
                         timing,
                     };
+                    let w = Instant::now();
+                    let prepared = PreparedPoint::new(&plan.hash, &row, test_row.clone());
+                    *prepare.lock().unwrap_or_else(|e| e.into_inner()) += w.elapsed().as_secs_f64();
                     let mut guard = db.lock().unwrap_or_else(|e| e.into_inner());
                     // Timed from holding the database: the write itself.
                     let w = Instant::now();
-                    guard.put_point(&plan.hash, &row)?;
+                    guard.put_prepared(&prepared)?;
                     drop(guard);
                     *sqlite.lock().unwrap_or_else(|e| e.into_inner()) += w.elapsed().as_secs_f64();
                     progress(p);
@@ -627,6 +637,7 @@ pub fn run(
         }
     }
     let sqlite_s = sqlite.into_inner().unwrap_or_else(|e| e.into_inner());
+    let prepare_s = prepare.into_inner().unwrap_or_else(|e| e.into_inner());
     Ok(Outcome {
         total: plan.points.len(),
         in_shard,
@@ -634,6 +645,7 @@ pub fn run(
         ran,
         wall_s: started.elapsed().as_secs_f64(),
         sqlite_s,
+        prepare_s,
     })
 }
 
