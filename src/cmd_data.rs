@@ -318,3 +318,106 @@ pub fn score(args: ScoreArgs) -> Result<()> {
     println!("Report: {}", written.index.display());
     Ok(())
 }
+
+/// Options of `placebench export`.
+#[derive(Args, Debug, Clone)]
+pub struct ExportArgs {
+    /// The recorded dataset (the folder layout `placebench simulate` writes).
+    #[arg(long)]
+    pub dataset: PathBuf,
+    /// The layout to write: `vpr-bench` (`ref/` and `query/` JPEG images
+    /// and `ground_truth_new.npy`, as VPR-Bench's evaluation code reads them).
+    #[arg(long)]
+    pub format: String,
+    /// Where to write it (a new folder, or an earlier export to replace).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// The laps of `--dataset` whose frames are the references (the map),
+    /// counted from 0 as `frames.csv`'s `lap` column; the other laps are the
+    /// queries. Ignored with `--query`.
+    #[arg(long, value_delimiter = ',', default_value = "0")]
+    pub reference_laps: Vec<u32>,
+    /// A second dataset whose frames are the queries (then every frame of
+    /// `--dataset` is a reference): another run, another day, another light.
+    #[arg(long)]
+    pub query: Option<PathBuf>,
+    /// Ground truth: a reference is correct when its true position lies
+    /// within this many metres of the query's.
+    #[arg(long, default_value_t = 1.0, conflicts_with = "same_location")]
+    pub within: f64,
+    /// Ground truth: a reference is correct when it carries the query's
+    /// location label (for datasets without positions).
+    #[arg(long)]
+    pub same_location: bool,
+    /// JPEG quality, 1 ..= 100.
+    #[arg(long, default_value_t = 95)]
+    pub quality: u8,
+}
+
+/// `placebench export`.
+pub fn export(args: ExportArgs) -> Result<()> {
+    use sim::dataset::vpr_bench::{VprBenchOptions, VprFrames, VprTruth, write_vpr_bench};
+    if args.format != "vpr-bench" {
+        bail!("--format {:?}: the one format is vpr-bench", args.format);
+    }
+    let reference = load_dataset(&args.dataset)?;
+    let query = match &args.query {
+        Some(dir) => Some(load_dataset(dir)?),
+        None => None,
+    };
+    let all: Vec<usize> = (0..reference.frames.len()).collect();
+    let (ref_frames, query_frames): (Vec<usize>, Vec<usize>) = match &query {
+        Some(q) => (all, (0..q.frames.len()).collect()),
+        None => all
+            .iter()
+            .partition(|&&i| args.reference_laps.contains(&reference.extras[i].lap)),
+    };
+    if query.is_none() && query_frames.is_empty() {
+        let mut laps: Vec<u32> = reference.extras.iter().map(|e| e.lap).collect();
+        laps.dedup();
+        bail!(
+            "{}: every frame is in the reference laps {:?} (the dataset has laps {laps:?}): give other --reference-laps, or the queries as --query DIR",
+            args.dataset.join("frames.csv").display(),
+            args.reference_laps
+        );
+    }
+    if ref_frames.is_empty() {
+        bail!(
+            "{}: no frame is in the reference laps {:?}",
+            args.dataset.join("frames.csv").display(),
+            args.reference_laps
+        );
+    }
+    let options = VprBenchOptions {
+        truth: if args.same_location {
+            VprTruth::SameLocation
+        } else {
+            VprTruth::Within {
+                metres: args.within,
+            }
+        },
+        quality: args.quality,
+    };
+    let summary = write_vpr_bench(
+        &args.out,
+        VprFrames {
+            recording: &reference,
+            frames: &ref_frames,
+        },
+        VprFrames {
+            recording: query.as_ref().unwrap_or(&reference),
+            frames: &query_frames,
+        },
+        &options,
+    )
+    .with_context(|| format!("writing {}", args.out.display()))?;
+    println!(
+        "wrote {}: {} reference and {} query images, {:.1} correct references per query ({} queries have none)",
+        args.out.display(),
+        summary.references,
+        summary.queries,
+        summary.matches_per_query,
+        summary.queries_without_match
+    );
+    Ok(())
+}

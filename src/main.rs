@@ -48,6 +48,8 @@ enum Command {
     Eval(cmd_data::EvalArgs),
     /// Score another program's responses (CSV) on a recorded dataset.
     Score(cmd_data::ScoreArgs),
+    /// Write a recorded dataset in another tool's layout (`vpr-bench`).
+    Export(cmd_data::ExportArgs),
     /// Scenarios: list, show, check, schema, recognisers.
     #[command(subcommand)]
     Scenario(cmd_scenario::ScenarioCommand),
@@ -66,6 +68,7 @@ fn main() -> ExitCode {
         Some(Command::Report(args)) => cmd_sweep::report(args),
         Some(Command::Eval(args)) => cmd_data::eval(args),
         Some(Command::Score(args)) => cmd_data::score(args),
+        Some(Command::Export(args)) => cmd_data::export(args),
         Some(Command::Bench(args)) => cmd_study::bench(args),
         None => cmd_study::study(cmd_study::StudyArgs::default()),
     };

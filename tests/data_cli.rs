@@ -219,3 +219,151 @@ fn bad_datasets_and_responses_are_named() {
     ]);
     assert!(String::from_utf8_lossy(&output.stderr).contains("none"));
 }
+
+/// `placebench export --format vpr-bench`: the references are the first
+/// lap's rings, the queries the later laps', as JPEG files numbered from 0;
+/// `ground_truth.csv` and `ground_truth_new.npy` hold, for each query, the
+/// references within the radius, recomputed here from `frames.csv`'s
+/// positions; bad requests are refused, naming what is wrong.
+#[test]
+fn export_writes_vpr_bench_layout_with_ground_truth_by_distance() {
+    let dir = scratch("export");
+    let data = dir.join("data");
+    ok(placebench(&[
+        "simulate",
+        "ulrich-apartment",
+        "--laps",
+        "2",
+        "--out",
+        text(&data),
+    ]));
+    let out = dir.join("vpr");
+    let printed = ok(placebench(&[
+        "export",
+        "--dataset",
+        text(&data),
+        "--format",
+        "vpr-bench",
+        "--out",
+        text(&out),
+        "--within",
+        "0.75",
+    ]));
+    // The frames' positions and laps, read from the dataset's own table.
+    let frames = std::fs::read_to_string(data.join("frames.csv")).unwrap();
+    let mut lines = frames.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|c| *c == name).unwrap();
+    let (x, y, lap) = (col("x"), col("y"), col("lap"));
+    let mut refs = Vec::new();
+    let mut queries = Vec::new();
+    for line in lines {
+        let f: Vec<&str> = line.split(',').collect();
+        let p: [f64; 2] = [f[x].parse().unwrap(), f[y].parse().unwrap()];
+        if f[lap] == "0" {
+            refs.push(p)
+        } else {
+            queries.push(p)
+        }
+    }
+    assert!(!refs.is_empty() && !queries.is_empty());
+    let count = |sub: &str| std::fs::read_dir(out.join(sub)).unwrap().count();
+    assert_eq!(count("ref"), refs.len());
+    assert_eq!(count("query"), queries.len());
+    let last = out
+        .join("query")
+        .join(format!("{:07}.jpg", queries.len() - 1));
+    let jpeg = std::fs::read(&last).unwrap();
+    assert_eq!(
+        &jpeg[..3],
+        &[0xff, 0xd8, 0xff],
+        "{} is a JPEG",
+        last.display()
+    );
+    assert!(printed.contains(&format!(
+        "{} reference and {} query images",
+        refs.len(),
+        queries.len()
+    )));
+    let truth = std::fs::read_to_string(out.join("ground_truth.csv")).unwrap();
+    let rows: Vec<&str> = truth.lines().skip(1).collect();
+    assert_eq!(rows.len(), queries.len());
+    let mut matched = 0;
+    for (q, row) in rows.iter().enumerate() {
+        let (index, list) = row.split_once(',').unwrap();
+        assert_eq!(index, q.to_string());
+        let expected: Vec<String> = refs
+            .iter()
+            .enumerate()
+            .filter(|(_, r)| (r[0] - queries[q][0]).hypot(r[1] - queries[q][1]) <= 0.75)
+            .map(|(i, _)| i.to_string())
+            .collect();
+        assert_eq!(list, expected.join(" "), "query {q}");
+        matched += usize::from(!expected.is_empty());
+    }
+    assert!(
+        matched > queries.len() / 2,
+        "{matched} of {} queries have a match",
+        queries.len()
+    );
+    let npy = std::fs::read(out.join("ground_truth_new.npy")).unwrap();
+    assert_eq!(&npy[..8], b"\x93NUMPY\x01\x00");
+    let shape = format!("'shape': ({}, 2)", queries.len());
+    assert!(String::from_utf8_lossy(&npy[..128]).contains(&shape));
+
+    // Exporting again replaces the earlier export; a folder that is not
+    // one is left alone; every lap as references leaves no queries.
+    ok(placebench(&[
+        "export",
+        "--dataset",
+        text(&data),
+        "--format",
+        "vpr-bench",
+        "--out",
+        text(&out),
+    ]));
+    let other = dir.join("other");
+    std::fs::create_dir_all(&other).unwrap();
+    std::fs::write(other.join("keep.txt"), "mine").unwrap();
+    let refused = placebench(&[
+        "export",
+        "--dataset",
+        text(&data),
+        "--format",
+        "vpr-bench",
+        "--out",
+        text(&other),
+    ]);
+    assert!(!refused.status.success());
+    assert!(String::from_utf8_lossy(&refused.stderr).contains("not overwriting it"));
+    assert_eq!(
+        std::fs::read_to_string(other.join("keep.txt")).unwrap(),
+        "mine"
+    );
+    let all_laps = placebench(&[
+        "export",
+        "--dataset",
+        text(&data),
+        "--format",
+        "vpr-bench",
+        "--out",
+        text(&dir.join("none")),
+        "--reference-laps",
+        "0,1",
+    ]);
+    assert!(!all_laps.status.success());
+    assert!(
+        String::from_utf8_lossy(&all_laps.stderr).contains("every frame is in the reference laps")
+    );
+    let bad_format = placebench(&[
+        "export",
+        "--dataset",
+        text(&data),
+        "--format",
+        "kitti",
+        "--out",
+        text(&dir.join("k")),
+    ]);
+    assert!(String::from_utf8_lossy(&bad_format.stderr).contains("\"kitti\""));
+    let _ = std::fs::remove_dir_all(&dir);
+}

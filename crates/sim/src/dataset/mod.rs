@@ -36,6 +36,10 @@
 //! [`Recording::load`](crate::Recording::load) is strict: see its docs for
 //! every check, each refusal naming the file, the row and the value.
 //!
+//! # VPR-Bench ([`vpr_bench`])
+//! `ref/` and `query/` JPEG images and `ground_truth_new.npy`, the layout
+//! VPR-Bench's evaluation code reads (`placebench export --format vpr-bench`).
+//!
 //! # MCAP ([`Recording::write_mcap`](crate::Recording::write_mcap))
 //! ROS 2 messages (`ros2msg` schemas, CDR encoding) that Foxglove and ROS 2
 //! tools open: `/ring` and `/donut` as `sensor_msgs/msg/Image`, `/sonar` and
@@ -47,6 +51,7 @@ mod folder;
 mod load;
 mod mcap_out;
 mod target;
+pub mod vpr_bench;
 
 pub use folder::FolderWriter;
 pub use mcap_out::{McapWriter, TOPICS};
