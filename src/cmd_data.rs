@@ -88,6 +88,13 @@ pub fn eval(args: EvalArgs) -> Result<()> {
             );
         }
         let recording = load_dataset(&dir)?;
+        if s.labelling == Labelling::Cells && !recording.has_positions() {
+            bail!(
+                "{}: the dataset has no positions (no x, y columns in frames.csv), but scenario {:?} scores cells: use `labelling = \"rooms\"`",
+                dir.join("frames.csv").display(),
+                s.name
+            );
+        }
         if s.labelling == Labelling::Rooms && !Labeller::has_rooms(&recording) {
             bail!(
                 "{}: the dataset labels no frame with a room (no `room` or `location` column in frames.csv, no world), but scenario {:?} scores rooms: use `labelling = \"cells\"`",
@@ -207,6 +214,12 @@ pub fn score(args: ScoreArgs) -> Result<()> {
         Some("cells") => Labelling::Cells,
         Some(other) => bail!("--labelling {other:?}: expected rooms or cells"),
     };
+    if labelling == Labelling::Cells && !recording.has_positions() {
+        bail!(
+            "scoring on cells: {} has no positions (no x, y columns) to place frames in cells; it can be scored on rooms",
+            args.dataset.join("frames.csv").display()
+        );
+    }
     let labeller = Labeller::of_dataset(&recording);
     let labels = labeller.labels(&recording);
     let locations = labeller.locations(labelling).names.clone();

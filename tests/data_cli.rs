@@ -367,3 +367,115 @@ fn export_writes_vpr_bench_layout_with_ground_truth_by_distance() {
     assert!(String::from_utf8_lossy(&bad_format.stderr).contains("\"kitti\""));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A dataset labelled with rooms and no positions (the `x`, `y`, `heading`
+/// and cell columns taken out of a simulated one): `eval` scores it on
+/// rooms and gives the numbers of the whole dataset (the sonar recognisers
+/// read scans and the distance travelled, not positions); scoring it on
+/// cells is refused, naming the file.
+#[test]
+fn a_dataset_with_rooms_and_no_positions_is_scored_on_rooms() {
+    let dir = scratch("rooms-only");
+    let data = dataset(&dir);
+    let whole_out = dir.join("whole");
+    ok(placebench(&[
+        "eval",
+        "--dataset",
+        text(&data),
+        "--scenario",
+        SCENARIO,
+        "--out",
+        text(&whole_out),
+    ]));
+    let frames = data.join("frames.csv");
+    let table = std::fs::read_to_string(&frames).unwrap();
+    let mut lines = table.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let dropped = ["x", "y", "heading", "cell_i", "cell_j"];
+    let keep: Vec<usize> = (0..header.len())
+        .filter(|&i| !dropped.contains(&header[i]))
+        .collect();
+    let pick = |fields: Vec<&str>| -> String {
+        keep.iter()
+            .map(|&i| fields[i])
+            .collect::<Vec<_>>()
+            .join(",")
+    };
+    let mut out = pick(header.clone()) + "\n";
+    for line in lines {
+        out += &(pick(line.split(',').collect()) + "\n");
+    }
+    std::fs::write(&frames, out).unwrap();
+    let rooms_out = dir.join("rooms");
+    ok(placebench(&[
+        "eval",
+        "--dataset",
+        text(&data),
+        "--scenario",
+        SCENARIO,
+        "--out",
+        text(&rooms_out),
+    ]));
+    let whole = results(&whole_out).scenarios.remove(0);
+    let rooms = results(&rooms_out).scenarios.remove(0);
+    let (w, r) = (&whole.seeds[0].tests[0], &rooms.seeds[0].tests[0]);
+    assert_eq!(w.test_frames, r.test_frames);
+    assert!(r.stops.is_empty(), "no positions, no stops to draw");
+    for (a, b) in w.recognisers.iter().zip(&r.recognisers) {
+        assert_eq!(
+            a.uncertainty_rooms, b.uncertainty_rooms,
+            "{}: U over rooms",
+            a.label
+        );
+        assert_eq!(a.classification, b.classification, "{}: the table", a.label);
+    }
+    // Cells need positions.
+    let csv = dir.join("r.csv");
+    std::fs::write(&csv, "frame,response\n0,1\n1,1\n").unwrap();
+    let refused = placebench(&[
+        "score",
+        "--dataset",
+        text(&data),
+        "--responses",
+        text(&csv),
+        "--labelling",
+        "cells",
+        "--out",
+        text(&dir.join("o")),
+    ]);
+    let message = String::from_utf8_lossy(&refused.stderr);
+    assert!(!refused.status.success());
+    assert!(
+        message.contains("frames.csv") && message.contains("no positions"),
+        "{message}"
+    );
+    // A row without a room or location label cannot be scored at all.
+    let table = std::fs::read_to_string(&frames).unwrap();
+    let mut rows: Vec<String> = table.lines().map(str::to_string).collect();
+    let header: Vec<&str> = rows[0].split(',').collect();
+    let (room, location) = (
+        header.iter().position(|h| *h == "room").unwrap(),
+        header.iter().position(|h| *h == "location").unwrap(),
+    );
+    let mut row: Vec<String> = rows[2].split(',').map(str::to_string).collect();
+    row[room].clear();
+    row[location].clear();
+    rows[2] = row.join(",");
+    std::fs::write(&frames, rows.join("\n") + "\n").unwrap();
+    let refused = placebench(&[
+        "eval",
+        "--dataset",
+        text(&data),
+        "--scenario",
+        SCENARIO,
+        "--out",
+        text(&dir.join("p")),
+    ]);
+    let message = String::from_utf8_lossy(&refused.stderr);
+    assert!(!refused.status.success());
+    assert!(
+        message.contains("frames.csv") && message.contains("line 3"),
+        "{message}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

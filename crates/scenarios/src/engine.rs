@@ -426,11 +426,14 @@ impl TestData {
             training_frames: self.training.frames.len(),
             test_frames: self.test.frames.len(),
             test_locations: test_locations.len(),
+            // The stops drawn over the plan: none for a dataset without
+            // positions (rooms only).
             stops: self
                 .test
                 .frames
                 .iter()
                 .map(|f| [f.truth.pose.x, f.truth.pose.y])
+                .filter(|p| p[0].is_finite() && p[1].is_finite())
                 .collect(),
             recognisers,
         }
@@ -759,8 +762,9 @@ fn summarise(
         })
         .collect();
     spread.sort_by(f64::total_cmp);
-    let lap_spread_m =
-        (!spread.is_empty()).then(|| (spread[spread.len() / 2], spread[spread.len() - 1]));
+    // A dataset without positions (rooms only) has no spread to report.
+    let lap_spread_m = (!spread.is_empty() && recording.has_positions())
+        .then(|| (spread[spread.len() / 2], spread[spread.len() - 1]));
     RecordingSummary {
         name: spec.name.clone(),
         route: recording.route.clone(),

@@ -163,6 +163,15 @@ pub struct Recording {
 }
 
 impl Recording {
+    /// Whether every frame has a true position. A dataset labelled with
+    /// rooms only (its `frames.csv` has no `x`, `y` columns) loads with NaN
+    /// positions; it can be scored on rooms, not on cells.
+    pub fn has_positions(&self) -> bool {
+        self.frames
+            .iter()
+            .all(|f| f.truth.pose.x.is_finite() && f.truth.pose.y.is_finite())
+    }
+
     /// The true positions of the frames, `[x, y]` in metres, in order: the
     /// stops to mark over a plan, and (joined) the driven path
     /// (`worlds::render::RenderOptions { path, stops, .. }`).

@@ -467,7 +467,10 @@ impl Recording {
     /// Read a dataset from `files`, checking everything before trusting it.
     ///
     /// `frames.csv` is required with at least the columns `time, x, y,
-    /// heading`; odometry columns default to nothing only by being absent
+    /// heading`, or, for a dataset labelled with rooms only, `time` and a
+    /// `room` or `location` label on every row and no `x`, `y` columns (its
+    /// poses load as NaN, its distance travelled from the `travelled` or
+    /// odometry columns; [`Recording::has_positions`] tells); odometry columns default to nothing only by being absent
     /// as a whole (then the odometry is the true pose, for data that has
     /// none) and `compass` likewise falls back to the true heading.
     /// `sonar.csv`, `laser.csv`, `manifest.json` and `world.toml` are
@@ -578,11 +581,43 @@ impl Recording {
         let sizes = manifest.as_ref().and_then(stated_sizes);
         let (lo, hi) = pose_bounds(world.as_ref());
 
-        let Some(table) = Table::read(files, "frames.csv", &["time", "x", "y", "heading"])? else {
+        let Some(table) = Table::read(files, "frames.csv", &["time"])? else {
             return Err(DatasetError::Missing {
                 file: files.describe("frames.csv"),
                 context: None,
             });
+        };
+        // Positions are all there (x, y and heading columns) or not at all
+        // (neither x nor y: a dataset labelled with rooms only, scored on
+        // rooms; its poses are NaN, see `Recording::has_positions`).
+        let positions = match (
+            table.columns.contains_key("x"),
+            table.columns.contains_key("y"),
+        ) {
+            (true, true) => {
+                if !table.columns.contains_key("heading") {
+                    return Err(DatasetError::Csv {
+                        file: table.file.clone(),
+                        line: 1,
+                        message:
+                            "has x and y columns but no heading column (a pose is x, y and heading)"
+                                .into(),
+                    });
+                }
+                true
+            }
+            (false, false) => false,
+            (has_x, _) => {
+                return Err(DatasetError::Csv {
+                    file: table.file.clone(),
+                    line: 1,
+                    message: format!(
+                        "has a{} column but no {} column: positions need both (or neither, for a dataset labelled with rooms only)",
+                        if has_x { "n x" } else { " y" },
+                        if has_x { "y" } else { "x" }
+                    ),
+                });
+            }
         };
         if let Some(m) = &manifest
             && m.frames != table.rows.len()
@@ -629,11 +664,30 @@ impl Recording {
                 }
             }
             let time = table.within(line, row, "time", 0.0, f64::MAX, "0 s and on")?;
-            let pose = Pose2::new(
-                table.within(line, row, "x", lo[0], hi[0], &bounds_text)?,
-                table.within(line, row, "y", lo[1], hi[1], &bounds_text)?,
-                table.within(line, row, "heading", -10.0, 10.0, "-10 ..= 10 rad")?,
-            );
+            let pose = if positions {
+                Pose2::new(
+                    table.within(line, row, "x", lo[0], hi[0], &bounds_text)?,
+                    table.within(line, row, "y", lo[1], hi[1], &bounds_text)?,
+                    table.within(line, row, "heading", -10.0, 10.0, "-10 ..= 10 rad")?,
+                )
+            } else {
+                let labelled = ["room", "location"]
+                    .iter()
+                    .any(|c| table.text(row, c).is_some_and(|t| !t.is_empty()));
+                if !labelled {
+                    return Err(table.field_err(
+                        line,
+                        "room",
+                        "",
+                        "is empty, and the dataset has no positions (no x, y columns): a frame needs a room or location label to be scored",
+                    ));
+                }
+                let heading = match table.optional(line, row, "heading")? {
+                    Some(_) => table.within(line, row, "heading", -10.0, 10.0, "-10 ..= 10 rad")?,
+                    None => f64::NAN,
+                };
+                Pose2::new(f64::NAN, f64::NAN, heading)
+            };
             let odometry = if has_odometry {
                 let far = 1e6;
                 Pose2::new(
@@ -648,7 +702,10 @@ impl Recording {
                 Some(_) => table.within(line, row, "compass", -10.0, 10.0, "-10 ..= 10 rad")?,
                 None => pose.heading,
             };
-            travelled += previous.map_or(0.0, |(p, ..)| p.distance_to(&pose));
+            // Without positions, the distance travelled is the column's or
+            // the odometry's (NaN when neither is there).
+            let step_pose = if positions { pose } else { odometry };
+            travelled += previous.map_or(0.0, |(p, ..)| p.distance_to(&step_pose));
             let travelled_here = match table.optional(line, row, "travelled")? {
                 Some(_) => table.within(line, row, "travelled", 0.0, f64::MAX, "0 m and on")?,
                 None => travelled,
@@ -684,7 +741,7 @@ impl Recording {
                     ));
                 }
             }
-            previous = Some((pose, time, travelled_here, lap));
+            previous = Some((step_pose, time, travelled_here, lap));
             let ring = match table.text(row, "ring") {
                 None | Some("") => None,
                 Some(name) => {
@@ -729,7 +786,9 @@ impl Recording {
                         table.integer(line, row, "cell_i")?,
                         table.integer(line, row, "cell_j")?,
                     );
-                    if let Some(w) = &world {
+                    if let Some(w) = &world
+                        && positions
+                    {
                         let expected = w.grid.cell_of([pose.x, pose.y]);
                         if cell != expected {
                             return Err(table.field_err(
@@ -745,6 +804,8 @@ impl Recording {
                     }
                     cell
                 }
+                // No position, no cell: such a dataset is scored on rooms only.
+                _ if !positions => (0, 0),
                 _ => world
                     .as_ref()
                     .map(|w| w.grid.cell_of([pose.x, pose.y]))
