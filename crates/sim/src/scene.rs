@@ -63,6 +63,11 @@ impl Default for RobotBody {
     }
 }
 
+/// The most the robot's axis may lean from the vertical before
+/// [`Scene::step`] sets it upright again, in radians (1 mrad: the body's top,
+/// 0.4 m above its centre, then moves 0.4 mm).
+pub const MAX_TILT: f64 = 1e-3;
+
 /// The physics scene of one world: static building, moving people and doors,
 /// and the robot.
 pub struct Scene {
@@ -431,9 +436,38 @@ impl Scene {
         }
     }
 
-    /// Advance the physics by one time step.
+    /// Advance the physics by one time step, and set the robot upright
+    /// again if it has tipped over by more than [`MAX_TILT`].
     pub fn step(&mut self) {
         self.physics.step();
+        self.keep_upright();
+    }
+
+    /// Set the robot's body upright (its rotation a pure turn about z, no
+    /// angular velocity about x or y) when its axis leans more than
+    /// [`MAX_TILT`] from the vertical.
+    ///
+    /// Rapier's locks on the body's rotations about x and y (set by
+    /// `enabled_rotations`) do not hold exactly: a lean of 1e-9 rad left by
+    /// rounding grows by itself, about a hundredfold every 400 s of
+    /// driving, so that after an hour the 0.8 m tall body lies nearly on
+    /// its side, touches walls it is far from, and sticks (`duckett-c`,
+    /// seeds 2 and 3, four laps: in the print bay at t = 3300 s). Below the
+    /// bound the body is left alone, so the drive's bits are those of the
+    /// physics as it was wherever the lean stays small.
+    fn keep_upright(&mut self) {
+        let Some(body) = self.physics.bodies.get_mut(self.robot) else {
+            return;
+        };
+        let up = *body.rotation() * Vector::Z;
+        if f64::from(up.x).hypot(f64::from(up.y)) <= MAX_TILT {
+            return;
+        }
+        let forward = *body.rotation() * Vector::X;
+        let heading = forward.y.atan2(forward.x);
+        body.set_rotation(Rotation::from_rotation_z(heading), false);
+        let w = body.angvel();
+        body.set_angvel(Vector::new(0.0, 0.0, w.z), false);
     }
 
     /// The robot's true pose: position in metres, heading in radians in (-pi, pi].
