@@ -530,6 +530,10 @@ impl<'w> Drive<'w> {
         let mut noise = MotionNoise::new(robot, motion_seed(config.seed));
         let mut scene = Scene::new(world, &robot.body, noise.start(start))?;
         scene.set_dt(robot.dt);
+        if let Route::WallFollow { distance, .. } = route {
+            // The follower passes by the doorways the plan's trace passes by.
+            scene.bridge_doorways(world, *distance);
+        }
         let dt = scene.dt();
         let budget = Budget::new(route, &plan, laps, config, dt)?;
         let tracker = LapTracker::new(plan, start, robot);

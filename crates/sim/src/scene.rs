@@ -72,9 +72,14 @@ pub const MAX_TILT: f64 = 1e-3;
 /// and the robot.
 pub struct Scene {
     physics: PhysicsWorld,
+    /// The fixed body every static collider hangs on.
+    ground: RigidBodyHandle,
     robot: RigidBodyHandle,
     /// Door-leaf collider of each door, indexed like `world.doors`.
     door_leaves: Vec<ColliderHandle>,
+    /// The steering bridge of each door a wall follower passes by (see
+    /// [`Scene::bridge_doorways`]), indexed like `world.doors`.
+    bridges: Vec<Option<ColliderHandle>>,
     /// Body of each person, indexed like `world.people`.
     people: Vec<RigidBodyHandle>,
     body: RobotBody,
@@ -364,8 +369,10 @@ impl Scene {
         let range_bearings = range_dirs.iter().map(|&(dc, ds)| ds.atan2(dc)).collect();
         let mut scene = Self {
             physics,
+            ground,
             robot,
             door_leaves,
+            bridges: vec![None; world.doors.len()],
             people,
             body: body.clone(),
             range_dirs,
@@ -386,8 +393,42 @@ impl Scene {
         self.physics.integration_parameters.dt = dt as f32;
     }
 
+    /// Make every doorway that a wall follower keeping `distance` metres
+    /// from the nearest surface passes by (the doorway rule,
+    /// [`worlds::plan::Doorway::passed_by`]) read as closed to the steering
+    /// range sensors while its door is open: a sensor collider filling the
+    /// doorway, which [`Scene::ranges`] sees and nothing collides with (nor
+    /// does [`Scene::ahead_clearance`] see it). So the follower passes by
+    /// the doorways the planned trace ([`worlds::route::obstacles_for`])
+    /// passes by, whatever its readings make of the jambs, and enters the
+    /// others. Doorways are the world's [`worlds::plan::Plan`]'s; a door it
+    /// cannot place gets no bridge.
+    pub fn bridge_doorways(&mut self, world: &World, distance: f64) {
+        let plan = worlds::plan::Plan::lenient(world);
+        let open = WorldState::at(world, 0.0).doors_open;
+        for (d, bridge) in self.bridges.iter_mut().enumerate() {
+            let Some(site) = plan.doorway(d).filter(|s| s.passed_by(distance)) else {
+                continue;
+            };
+            let piece = &plan.pieces[site.piece];
+            let wall = &world.walls[site.wall];
+            let at = |t: f64| {
+                [
+                    piece.a[0] + piece.direction[0] * t,
+                    piece.a[1] + piece.direction[1] * t,
+                ]
+            };
+            let collider =
+                segment_cuboid(at(site.start), at(site.end), wall.thickness, wall.height)
+                    .sensor(true)
+                    .enabled(open.get(d).copied().unwrap_or(false));
+            let ground = self.ground;
+            *bridge = Some(self.physics.insert_collider(collider, Some(ground)));
+        }
+    }
+
     /// Doors and people as `state` has them: door leaves enabled while
-    /// closed, people moved (kinematically, over the next step) to their
+    /// closed (steering bridges while open), people moved (kinematically, over the next step) to their
     /// positions, and those away disabled.
     pub fn apply_state(&mut self, world: &World, state: &WorldState) {
         for (d, &open) in state.doors_open.iter().enumerate() {
@@ -398,6 +439,16 @@ impl Scene {
                 && collider.is_enabled() == open
             {
                 collider.set_enabled(!open);
+            }
+            if let Some(collider) = self
+                .bridges
+                .get(d)
+                .copied()
+                .flatten()
+                .and_then(|h| self.physics.colliders.get_mut(h))
+                && collider.is_enabled() != open
+            {
+                collider.set_enabled(open);
             }
         }
         for (p, at) in state.people.iter().enumerate() {
@@ -506,7 +557,9 @@ impl Scene {
     /// within `half_angle` radians of the heading, from the robot's centre,
     /// in metres; infinite when nothing is within `range_max`.
     pub fn ahead_clearance(&self, half_angle: f64) -> f64 {
-        let filter = QueryFilter::default().exclude_rigid_body(self.robot);
+        let filter = QueryFilter::default()
+            .exclude_sensors()
+            .exclude_rigid_body(self.robot);
         self.cast_ring(filter, |bearing| bearing.abs() <= half_angle)
             .into_iter()
             .flatten()

@@ -25,6 +25,19 @@
 //!   thickness there, so the pieces meeting at a corner close without a
 //!   notch. Other ends are free ends: a wall stops square at its end point.
 //!
+//! - **The doorway rule.** A wall follower keeping `distance` metres from
+//!   the nearest surface enters an open doorway at least
+//!   `2 distance + thickness` wide and passes by a narrower one as though
+//!   its door were closed ([`Doorway::passed_by`]). The route tracer
+//!   ([`crate::route::obstacles_for`]) bridges a passed doorway with a
+//!   leaf; the simulator's wall follower steers by range readings in which
+//!   a passed doorway reads as closed. Why the wall's thickness: the tracer
+//!   models walls as capsules, whose round ends reach half the thickness
+//!   into the opening, so its level set enters at exactly this width; a
+//!   follower of square jambs, steering by echoes, would enter from `2
+//!   distance`, and between the two the trace and the drive used to
+//!   disagree. One rule for both closes that band.
+//!
 //! A plan is built from a world whose numbers are sound; [`Plan::new`]
 //! reports the placement errors [`crate::World::validate`] reports (it runs
 //! this same code), so a valid world always has a plan.
@@ -104,6 +117,21 @@ pub struct Doorway {
     pub direction: Point,
     /// Half the wall's thickness, in metres.
     pub half_thickness: f64,
+}
+
+impl Doorway {
+    /// The doorway's width, in metres (`end − start`).
+    pub fn width(&self) -> f64 {
+        self.end - self.start
+    }
+
+    /// The doorway rule (module docs): whether a wall follower keeping
+    /// `distance` metres from the nearest surface passes this doorway by
+    /// when its door is open, rather than entering it: when the doorway is
+    /// narrower than `2 distance` plus the wall's thickness.
+    pub fn passed_by(&self, distance: f64) -> bool {
+        self.width() < 2.0 * (distance + self.half_thickness)
+    }
 }
 
 impl Plan {
@@ -324,6 +352,27 @@ mod tests {
         assert_eq!((site.along, site.start, site.end), (4.0, 3.5, 4.5));
         assert_eq!(plan.pieces[1].doors, vec![0]);
         assert!(plan.pieces[0].doors.is_empty());
+    }
+
+    #[test]
+    fn the_doorway_rule_passes_doorways_narrower_than_twice_the_distance_plus_the_wall() {
+        // Walls 0.2 m thick, following at 0.5 m: the threshold is
+        // 2 x 0.5 + 0.2 = 1.2 m. A 0.9 m and a 1.1 m doorway are passed by,
+        // a 1.2 m and a 1.4 m one entered.
+        let w = world(&format!(
+            "{}{}{}{}{}",
+            wall("[[0, 0], [10, 0]]", false),
+            door("a", "[1, 0]", 0.9),
+            door("b", "[3, 0]", 1.1),
+            door("c", "[5.5, 0]", 1.2),
+            door("d", "[8, 0]", 1.4)
+        ));
+        let plan = Plan::new(&w).unwrap();
+        let passed: Vec<bool> = (0..4)
+            .map(|d| plan.doorway(d).unwrap().passed_by(0.5))
+            .collect();
+        assert_eq!(passed, vec![true, true, false, false]);
+        assert!((plan.doorway(3).unwrap().width() - 1.4).abs() < 1e-12);
     }
 
     #[test]

@@ -7,9 +7,10 @@
 //!   `D = distance`, so the trace is that level set: straight lines
 //!   `distance` off each wall, a sharp turn at an inside corner, an arc of
 //!   radius `distance` round an outside corner (a wall's end, a door jamb),
-//!   and into an open doorway on the followed side when the doorway is wider
-//!   than twice `distance` plus the wall's thickness (a narrower one is
-//!   passed by, as a real follower keeping its distance would).
+//!   and into an open doorway on the followed side when the doorway is at
+//!   least twice `distance` plus the wall's thickness wide; a narrower one
+//!   is bridged and passed by ([`obstacles_for`]: the doorway rule of
+//!   [`crate::plan`], the one the simulator's wall follower steers by).
 //!
 //! The tracer starts at the start pose, moves to the level set of the
 //! nearest surface on the chosen side, then steps along the level set
@@ -108,6 +109,18 @@ impl Door {
 /// stage builds its walls by); doors that cannot be placed are left out
 /// here (validation reports them).
 pub fn obstacles_at_start(world: &World) -> Vec<Obstacle> {
+    obstacles(world, None)
+}
+
+/// [`obstacles_at_start`] as a wall follower keeping `distance` metres from
+/// the nearest surface meets them: each open doorway it passes by under the
+/// doorway rule ([`crate::plan::Doorway::passed_by`]) is bridged by a leaf
+/// (owned by its door), as though the door were closed.
+pub fn obstacles_for(world: &World, distance: f64) -> Vec<Obstacle> {
+    obstacles(world, Some(distance))
+}
+
+fn obstacles(world: &World, following: Option<f64>) -> Vec<Obstacle> {
     let plan = Plan::lenient(world);
     let mut obstacles = Vec::new();
     for piece in &plan.pieces {
@@ -129,7 +142,8 @@ pub fn obstacles_at_start(world: &World) -> Vec<Obstacle> {
                     owner: Entity::Wall(w),
                 });
             }
-            if !door.is_open_at(0.0) && end > start {
+            let bridged = following.is_some_and(|d| site.passed_by(d));
+            if (!door.is_open_at(0.0) || bridged) && end > start {
                 obstacles.push(Obstacle {
                     a: along(start),
                     b: along(end),
@@ -263,7 +277,7 @@ pub fn trace_with(
             laps,
             ..
         } => {
-            let obstacles = obstacles_at_start(world);
+            let obstacles = obstacles_for(world, *distance);
             let heading = start.heading_deg.to_radians();
             let path = follow(
                 &obstacles,
