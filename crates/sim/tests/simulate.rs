@@ -436,12 +436,15 @@ struct PeopleOnly {
 }
 
 /// Every built-in world with every door opened, and with every door
-/// closed (the `all_doors` perturbation, its schedules dropped): the robot
-/// drives its laps to the end, every stop inside the building, and with
-/// the doors open it visits rooms behind them (issue 12, "Rooms behind
-/// doors"). A waypoint route whose legs pass through a door the
+/// closed (the `all_doors` perturbation, its schedules dropped), with the
+/// lap-to-lap variation on (the default) and off, seeds 0, 1 and 2: the
+/// robot drives its lap to the end, every stop inside the building, and
+/// with the doors open it visits rooms behind the doorways the doorway
+/// rule enters (`worlds::plan::Doorway::passed_by`; issue 12, "Rooms
+/// behind doors"). A waypoint route whose legs pass through a door the
 /// perturbation closes cannot be driven; it is refused before the drive,
-/// naming the door. Release only, like the lap test above.
+/// naming the door. Release only, like the lap test above (about 30 s on
+/// one core).
 #[cfg(not(debug_assertions))]
 #[test]
 fn every_builtin_world_drives_its_laps_with_all_doors_open_and_all_closed() {
@@ -449,74 +452,85 @@ fn every_builtin_world_drives_its_laps_with_all_doors_open_and_all_closed() {
     for name in worlds::builtin::names() {
         let mut visited = Vec::new();
         for open in [true, false] {
-            // Known gap (issue 12): with every door open, the wall follower
-            // in duckett-c, duckett-d and werner-building still circles
-            // some narrow doorways' framed jambs into rooms that the
-            // planned trace passes by (or stalls on the architraves), so
-            // the lap leaves its plan; see docs/realism.md.
-            if open && ["duckett-c", "duckett-d", "werner-building"].contains(name) {
-                continue;
-            }
             let mut world = worlds::builtin::get(name).unwrap();
             let mut sensors = SensorConfig::default();
             sim::perturb::apply(&[Perturbation::AllDoors { open }], &mut world, &mut sensors)
                 .unwrap();
-            // With the lap-to-lap variation (the default) and without.
-            let mut exact = drive_only(5);
-            exact.laps = Some(1);
-            exact.robot.variation = LapVariation::none();
-            let what = format!(
-                "{name} with every door {}, no variation",
-                if open { "open" } else { "closed" }
-            );
-            if let Err(e) = simulate(&world, &exact, &|_| {})
-                && !matches!(e, SimError::RouteThroughClosedDoor { .. })
-            {
-                panic!("{what}: {e}");
-            }
-            let mut config = drive_only(5);
-            config.laps = Some(1);
-            let what = format!(
-                "{name} with every door {}",
-                if open { "open" } else { "closed" }
-            );
-            let rec = match simulate(&world, &config, &|_| {}) {
-                Ok(rec) => rec,
-                Err(SimError::RouteThroughClosedDoor { door, .. }) if !open => {
-                    assert!(
-                        matches!(world.routes[0], Route::Waypoints { .. }),
-                        "{what}: refused, door {door}"
+            let mut rooms: Vec<String> = Vec::new();
+            for variation in [true, false] {
+                for seed in 0..3 {
+                    let mut config = drive_only(seed);
+                    config.laps = Some(1);
+                    if !variation {
+                        config.robot.variation = LapVariation::none();
+                    }
+                    let what = format!(
+                        "{name} with every door {}, variation {}, seed {seed}",
+                        if open { "open" } else { "closed" },
+                        if variation { "on" } else { "off" },
                     );
-                    continue;
+                    let rec = match simulate(&world, &config, &|_| {}) {
+                        Ok(rec) => rec,
+                        Err(SimError::RouteThroughClosedDoor { door, .. }) if !open => {
+                            assert!(
+                                matches!(world.routes[0], Route::Waypoints { .. }),
+                                "{what}: refused, door {door}"
+                            );
+                            continue;
+                        }
+                        Err(e) => panic!("{what}: {e}"),
+                    };
+                    assert!(rec.frames.len() > 10, "{what}: {} frames", rec.frames.len());
+                    for f in &rec.frames {
+                        let p = [f.truth.pose.x, f.truth.pose.y];
+                        let inside = world.rooms.iter().any(|r| {
+                            point_in_polygon(p, &r.polygon)
+                                || sim::record::distance_to_polygon(p, &r.polygon) <= 0.2
+                        });
+                        assert!(inside, "{what}: frame at {p:?} is outside the building");
+                    }
+                    rooms.extend(rec.extras.iter().filter_map(|e| e.room.clone()));
                 }
-                Err(e) => panic!("{what}: {e}"),
-            };
-            assert!(rec.frames.len() > 10, "{what}: {} frames", rec.frames.len());
-            for f in &rec.frames {
-                let p = [f.truth.pose.x, f.truth.pose.y];
-                let inside = world.rooms.iter().any(|r| {
-                    point_in_polygon(p, &r.polygon)
-                        || sim::record::distance_to_polygon(p, &r.polygon) <= 0.2
-                });
-                assert!(inside, "{what}: frame at {p:?} is outside the building");
             }
-            let mut rooms: Vec<String> = rec.extras.iter().filter_map(|e| e.room.clone()).collect();
             rooms.sort();
             rooms.dedup();
             visited.push(rooms);
         }
-        // The wall follower enters the rooms behind doors wider than twice
-        // its following distance (duckett-a's stairwell, 1.4 m against
-        // 2 x 0.5 m) and drives past narrower ones (the offices' 0.9 m), as
-        // the planned trace does (`worlds::route`; `WallFollower`'s
-        // bridging of narrow gaps).
+        // The wall follower enters the rooms behind doorways the rule
+        // enters (duckett-a's stairwell, 1.4 m against 2 x 0.5 m plus the
+        // wall's 0.15 m) and drives past narrower ones (the offices'
+        // 0.9 m), as the planned trace does.
         if ["duckett-a"].contains(name) {
             let (open, closed) = (&visited[0], &visited[1]);
             assert!(
                 open.len() > closed.len() && closed.iter().all(|r| open.contains(r)),
                 "{name}: rooms visited with every door open {open:?}, closed {closed:?}"
             );
+            assert!(
+                open.iter().any(|r| r == "stairwell") && !open.iter().any(|r| r == "office-101"),
+                "{name}: rooms visited with every door open {open:?}"
+            );
         }
+    }
+}
+
+/// Issue 12: with the default lap-to-lap variation, duckett-c's four laps
+/// (the built-in study's recording: stop-and-scan every 0.5 m) stuck after
+/// about an hour of driving on seeds 2 and 3, in the print bay: rapier's
+/// locks on the body's tilt let a lean grow until the body lay on its side
+/// (`Scene::step` now sets it upright). Seeds 1, 2 and 3 are the study's.
+/// Release only (about 8 s).
+#[cfg(not(debug_assertions))]
+#[test]
+fn duckett_c_drives_four_laps_with_the_default_variation() {
+    let world = worlds::builtin::get("duckett-c").unwrap();
+    for seed in [1, 2, 3] {
+        let mut config = drive_only(seed);
+        config.laps = Some(4);
+        let rec = simulate(&world, &config, &|_| {})
+            .unwrap_or_else(|e| panic!("duckett-c seed {seed}: {e}"));
+        let laps = rec.extras.last().map(|e| e.lap);
+        assert_eq!(laps, Some(3), "duckett-c seed {seed}: last lap");
     }
 }
 
