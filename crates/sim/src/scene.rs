@@ -1,11 +1,19 @@
 //! The world as a rapier3d physics scene, and the robot body moving in it.
 //!
-//! - Walls: each straight segment of a wall polyline becomes a fixed cuboid
-//!   of the wall's thickness and height, with the gaps of the doors set in it
-//!   cut out.
+//! - Walls: each straight piece of a wall polyline becomes a fixed cuboid
+//!   of the wall's thickness and height, extended by half the thickness at
+//!   its polyline's corners, with the doorways set in it cut out. The
+//!   pieces and where each doorway cuts them are the world's
+//!   [`worlds::plan::Plan`], the one the route tracer, the sensors' ray-cast
+//!   geometry and the floor-plan picture use; of the plan's joints, only a
+//!   wall's own corners are extended so far (see `Scene::new`).
 //! - Doors: each doorway gets a door-leaf cuboid filling the gap, enabled
 //!   while the door is closed and disabled while it is open (as
-//!   [`WorldState::doors_open`] says).
+//!   [`WorldState::doors_open`] says); for a wall-following drive, each
+//!   doorway the doorway rule passes by also gets a steering bridge
+//!   ([`Scene::bridge_doorways`]).
+//! - The robot's body is set upright again whenever it leans
+//!   ([`MAX_TILT`]; rapier's rotation locks leak).
 //! - Furniture: fixed cuboids and upright cylinders, raised by their
 //!   elevation (a board hung above the robot's body never touches it).
 //! - Door frames and skirting are not in the scene: they stand out 1.5–2
@@ -167,22 +175,6 @@ fn upright_cylinder(radius: f64, height: f64) -> ColliderBuilder {
         .friction_combine_rule(CoefficientCombineRule::Min)
 }
 
-/// Where a door lies on a wall segment: the distance of its centre along
-/// the segment, if its centre is within half the thickness of the centre line.
-fn door_on_segment(centre: [f64; 2], a: [f64; 2], b: [f64; 2], thickness: f64) -> Option<f64> {
-    let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
-    let length = dx.hypot(dy);
-    if length <= 0.0 {
-        return None;
-    }
-    let (ux, uy) = (dx / length, dy / length);
-    let (px, py) = (centre[0] - a[0], centre[1] - a[1]);
-    let along = px * ux + py * uy;
-    let across = (-px * uy + py * ux).abs();
-    let tolerance = thickness / 2.0 + 1e-6;
-    (across <= tolerance && along >= -1e-6 && along <= length + 1e-6).then_some(along)
-}
-
 impl Scene {
     /// Build the scene of `world` with the robot at `start`.
     ///
@@ -210,74 +202,76 @@ impl Scene {
         physics.integration_parameters.dt = 1.0 / 20.0;
 
         let ground = physics.insert_body(RigidBodyBuilder::fixed());
-        // Which door gaps each wall segment carries.
-        let mut door_placed = vec![None; world.doors.len()];
+        // `simulate` takes a world that need not have been validated, so its
+        // walls' numbers are checked here (validation makes the same checks).
         for (w, wall) in world.walls.iter().enumerate() {
-            let entity = || format!("wall {w}");
-            check_positive(entity(), "thickness", wall.thickness)?;
-            check_positive(entity(), "height", wall.height)?;
-            let mut points = wall.points.clone();
-            if wall.closed && points.len() > 2 {
-                points.push(points[0]);
+            check_positive(format!("wall {w}"), "thickness", wall.thickness)?;
+            check_positive(format!("wall {w}"), "height", wall.height)?;
+            for p in &wall.points {
+                check_finite_point(format!("wall {w}"), "point", *p)?;
             }
-            for p in &points {
-                check_finite_point(entity(), "point", *p)?;
-            }
-            let segments = points.len().saturating_sub(1);
-            for (s, seg) in points.windows(2).enumerate() {
-                let (a, b) = (seg[0], seg[1]);
-                let length = (b[0] - a[0]).hypot(b[1] - a[1]);
-                let mut gaps = Vec::new();
-                for (d, door) in world.doors.iter().enumerate() {
-                    if door_placed[d].is_some() {
-                        continue;
-                    }
-                    let Some(along) = door_on_segment(door.centre, a, b, wall.thickness) else {
-                        continue;
-                    };
-                    check_positive(format!("door {:?}", door.name), "width", door.width)?;
-                    let (g0, g1) = (along - door.width / 2.0, along + door.width / 2.0);
-                    if g0 < -1e-6 || g1 > length + 1e-6 {
-                        return Err(SimError::DoorDoesNotFit {
-                            door: door.name.clone(),
-                            width: door.width,
-                            wall: w,
-                            segment: s,
-                            length,
-                        });
-                    }
-                    gaps.push((g0.max(0.0), g1.min(length)));
-                    door_placed[d] = Some((a, b, g0.max(0.0), g1.min(length), wall.clone()));
-                }
-                let (ux, uy) = ((b[0] - a[0]) / length, (b[1] - a[1]) / length);
-                let at = |t: f64| [a[0] + ux * t, a[1] + uy * t];
-                // Extend each piece by half the thickness at the polyline's
-                // corners so consecutive segments meet without a notch.
-                for (t0, t1) in cut_gaps(length, gaps.clone()) {
-                    let joint0 = wall.closed || s > 0;
-                    let joint1 = wall.closed || s + 1 < segments;
-                    let half = wall.thickness / 2.0;
-                    let ext0 = if joint0 && t0 <= 0.0 { half } else { 0.0 };
-                    let ext1 = if joint1 && t1 >= length { half } else { 0.0 };
-                    let collider =
-                        segment_cuboid(at(t0 - ext0), at(t1 + ext1), wall.thickness, wall.height);
-                    physics.insert_collider(collider, Some(ground));
-                }
+        }
+        // Which segment each door sits in, where its doorway cuts it, and
+        // which wall ends are joints: the world's one plan.
+        let plan = worlds::plan::Plan::new(world).map_err(SimError::from_plan)?;
+        let along = |piece: &worlds::plan::WallPiece, t: f64| {
+            [
+                piece.a[0] + piece.direction[0] * t,
+                piece.a[1] + piece.direction[1] * t,
+            ]
+        };
+        let segments: Vec<usize> = world
+            .walls
+            .iter()
+            .map(|w| worlds::route::wall_segments(&w.points, w.closed).count())
+            .collect();
+        for piece in &plan.pieces {
+            let wall = &world.walls[piece.wall];
+            let gaps = piece
+                .doors
+                .iter()
+                .filter_map(|&d| plan.doorway(d).map(|site| (site.start, site.end)))
+                .collect();
+            // Extend each piece by half the thickness at the corners of its
+            // own polyline so the pieces meeting there close without a
+            // notch. Not yet at the plan's other joints (an end on another
+            // wall's vertex): extending there too, as the sensors' geometry
+            // does, makes the drive of the generated world
+            // `office-20x10-2` 6 m longer than its trace (the trace's
+            // capsule walls end round there), and changes five built-in
+            // recordings; see ARCHITECTURE.md.
+            let half = wall.thickness / 2.0;
+            let corner_start = wall.closed || piece.segment > 0;
+            let corner_end = wall.closed || piece.segment + 1 < segments[piece.wall];
+            for (t0, t1) in cut_gaps(piece.length, gaps) {
+                let ext0 = if corner_start && t0 <= 0.0 { half } else { 0.0 };
+                let ext1 = if corner_end && t1 >= piece.length {
+                    half
+                } else {
+                    0.0
+                };
+                let collider = segment_cuboid(
+                    along(piece, t0 - ext0),
+                    along(piece, t1 + ext1),
+                    wall.thickness,
+                    wall.height,
+                );
+                physics.insert_collider(collider, Some(ground));
             }
         }
         let mut door_leaves = Vec::with_capacity(world.doors.len());
         for (d, door) in world.doors.iter().enumerate() {
-            let Some((a, b, g0, g1, wall)) = door_placed[d].take() else {
+            let Some(site) = plan.doorway(d) else {
                 return Err(SimError::DoorNotOnWall {
                     door: door.name.clone(),
                     centre: door.centre,
                 });
             };
-            let length = (b[0] - a[0]).hypot(b[1] - a[1]);
-            let (ux, uy) = ((b[0] - a[0]) / length, (b[1] - a[1]) / length);
+            let piece = &plan.pieces[site.piece];
+            let wall = &world.walls[site.wall];
             let leaf = segment_cuboid(
-                [a[0] + ux * g0, a[1] + uy * g0],
-                [a[0] + ux * g1, a[1] + uy * g1],
+                along(piece, site.start),
+                along(piece, site.end),
                 wall.thickness,
                 wall.height,
             )
@@ -599,19 +593,5 @@ mod tests {
         assert_eq!(pieces, vec![(0.0, 2.0), (3.0, 6.0), (7.5, 10.0)]);
         // A door at the very start leaves one piece.
         assert_eq!(cut_gaps(4.0, vec![(0.0, 1.0)]), vec![(1.0, 4.0)]);
-    }
-
-    #[test]
-    fn door_on_segment_measures_along_and_across() {
-        // Segment (0,0)-(10,0), thickness 0.2: a door at (4, 0.05) lies 4 m along.
-        assert_eq!(
-            door_on_segment([4.0, 0.05], [0.0, 0.0], [10.0, 0.0], 0.2),
-            Some(4.0)
-        );
-        // 0.3 m off the centre line is more than half the thickness away.
-        assert_eq!(
-            door_on_segment([4.0, 0.3], [0.0, 0.0], [10.0, 0.0], 0.2),
-            None
-        );
     }
 }

@@ -4,11 +4,11 @@
 //!
 //! One rule, decided here: validation, the route tracer
 //! ([`crate::route::obstacles_at_start`]), the floor-plan picture
-//! ([`crate::render`]) and the simulator's sensor geometry take their walls
-//! from a [`Plan`], so a doorway the sensors see is the doorway the trace
-//! and the picture show. (The simulator's physics scene still places doors
-//! by its own rule, the first segment whose centre line is within half its
-//! thickness of the door's centre: the same segment wherever only one is.)
+//! ([`crate::render`]) and the simulator's physics scene and sensor
+//! geometry take their walls from a [`Plan`], so a doorway the robot
+//! drives through is the doorway the sensors see and the trace and the
+//! picture show. (The physics scene extends walls only at their own
+//! polyline's corners, not yet at another wall's vertex.)
 //!
 //! - **A door's segment** is the wall segment nearest its centre
 //!   ([`crate::topology::door_placement`]); the centre must lie within half
