@@ -1,11 +1,19 @@
 //! The world as a rapier3d physics scene, and the robot body moving in it.
 //!
-//! - Walls: each straight segment of a wall polyline becomes a fixed cuboid
-//!   of the wall's thickness and height, with the gaps of the doors set in it
-//!   cut out.
+//! - Walls: each straight piece of a wall polyline becomes a fixed cuboid
+//!   of the wall's thickness and height, extended by half the thickness at
+//!   its polyline's corners, with the doorways set in it cut out. The
+//!   pieces and where each doorway cuts them are the world's
+//!   [`worlds::plan::Plan`], the one the route tracer, the sensors' ray-cast
+//!   geometry and the floor-plan picture use; of the plan's joints, only a
+//!   wall's own corners are extended so far (see `Scene::new`).
 //! - Doors: each doorway gets a door-leaf cuboid filling the gap, enabled
 //!   while the door is closed and disabled while it is open (as
-//!   [`WorldState::doors_open`] says).
+//!   [`WorldState::doors_open`] says); for a wall-following drive, each
+//!   doorway the doorway rule passes by also gets a steering bridge
+//!   ([`Scene::bridge_doorways`]).
+//! - The robot's body is set upright again whenever it leans
+//!   ([`MAX_TILT`]; rapier's rotation locks leak).
 //! - Furniture: fixed cuboids and upright cylinders, raised by their
 //!   elevation (a board hung above the robot's body never touches it).
 //! - Door frames and skirting are not in the scene: they stand out 1.5–2
@@ -63,13 +71,23 @@ impl Default for RobotBody {
     }
 }
 
+/// The most the robot's axis may lean from the vertical before
+/// [`Scene::step`] sets it upright again, in radians (1 mrad: the body's top,
+/// 0.4 m above its centre, then moves 0.4 mm).
+pub const MAX_TILT: f64 = 1e-3;
+
 /// The physics scene of one world: static building, moving people and doors,
 /// and the robot.
 pub struct Scene {
     physics: PhysicsWorld,
+    /// The fixed body every static collider hangs on.
+    ground: RigidBodyHandle,
     robot: RigidBodyHandle,
     /// Door-leaf collider of each door, indexed like `world.doors`.
     door_leaves: Vec<ColliderHandle>,
+    /// The steering bridge of each door a wall follower passes by (see
+    /// [`Scene::bridge_doorways`]), indexed like `world.doors`.
+    bridges: Vec<Option<ColliderHandle>>,
     /// Body of each person, indexed like `world.people`.
     people: Vec<RigidBodyHandle>,
     body: RobotBody,
@@ -157,22 +175,6 @@ fn upright_cylinder(radius: f64, height: f64) -> ColliderBuilder {
         .friction_combine_rule(CoefficientCombineRule::Min)
 }
 
-/// Where a door lies on a wall segment: the distance of its centre along
-/// the segment, if its centre is within half the thickness of the centre line.
-fn door_on_segment(centre: [f64; 2], a: [f64; 2], b: [f64; 2], thickness: f64) -> Option<f64> {
-    let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
-    let length = dx.hypot(dy);
-    if length <= 0.0 {
-        return None;
-    }
-    let (ux, uy) = (dx / length, dy / length);
-    let (px, py) = (centre[0] - a[0], centre[1] - a[1]);
-    let along = px * ux + py * uy;
-    let across = (-px * uy + py * ux).abs();
-    let tolerance = thickness / 2.0 + 1e-6;
-    (across <= tolerance && along >= -1e-6 && along <= length + 1e-6).then_some(along)
-}
-
 impl Scene {
     /// Build the scene of `world` with the robot at `start`.
     ///
@@ -200,74 +202,76 @@ impl Scene {
         physics.integration_parameters.dt = 1.0 / 20.0;
 
         let ground = physics.insert_body(RigidBodyBuilder::fixed());
-        // Which door gaps each wall segment carries.
-        let mut door_placed = vec![None; world.doors.len()];
+        // `simulate` takes a world that need not have been validated, so its
+        // walls' numbers are checked here (validation makes the same checks).
         for (w, wall) in world.walls.iter().enumerate() {
-            let entity = || format!("wall {w}");
-            check_positive(entity(), "thickness", wall.thickness)?;
-            check_positive(entity(), "height", wall.height)?;
-            let mut points = wall.points.clone();
-            if wall.closed && points.len() > 2 {
-                points.push(points[0]);
+            check_positive(format!("wall {w}"), "thickness", wall.thickness)?;
+            check_positive(format!("wall {w}"), "height", wall.height)?;
+            for p in &wall.points {
+                check_finite_point(format!("wall {w}"), "point", *p)?;
             }
-            for p in &points {
-                check_finite_point(entity(), "point", *p)?;
-            }
-            let segments = points.len().saturating_sub(1);
-            for (s, seg) in points.windows(2).enumerate() {
-                let (a, b) = (seg[0], seg[1]);
-                let length = (b[0] - a[0]).hypot(b[1] - a[1]);
-                let mut gaps = Vec::new();
-                for (d, door) in world.doors.iter().enumerate() {
-                    if door_placed[d].is_some() {
-                        continue;
-                    }
-                    let Some(along) = door_on_segment(door.centre, a, b, wall.thickness) else {
-                        continue;
-                    };
-                    check_positive(format!("door {:?}", door.name), "width", door.width)?;
-                    let (g0, g1) = (along - door.width / 2.0, along + door.width / 2.0);
-                    if g0 < -1e-6 || g1 > length + 1e-6 {
-                        return Err(SimError::DoorDoesNotFit {
-                            door: door.name.clone(),
-                            width: door.width,
-                            wall: w,
-                            segment: s,
-                            length,
-                        });
-                    }
-                    gaps.push((g0.max(0.0), g1.min(length)));
-                    door_placed[d] = Some((a, b, g0.max(0.0), g1.min(length), wall.clone()));
-                }
-                let (ux, uy) = ((b[0] - a[0]) / length, (b[1] - a[1]) / length);
-                let at = |t: f64| [a[0] + ux * t, a[1] + uy * t];
-                // Extend each piece by half the thickness at the polyline's
-                // corners so consecutive segments meet without a notch.
-                for (t0, t1) in cut_gaps(length, gaps.clone()) {
-                    let joint0 = wall.closed || s > 0;
-                    let joint1 = wall.closed || s + 1 < segments;
-                    let half = wall.thickness / 2.0;
-                    let ext0 = if joint0 && t0 <= 0.0 { half } else { 0.0 };
-                    let ext1 = if joint1 && t1 >= length { half } else { 0.0 };
-                    let collider =
-                        segment_cuboid(at(t0 - ext0), at(t1 + ext1), wall.thickness, wall.height);
-                    physics.insert_collider(collider, Some(ground));
-                }
+        }
+        // Which segment each door sits in, where its doorway cuts it, and
+        // which wall ends are joints: the world's one plan.
+        let plan = worlds::plan::Plan::new(world).map_err(SimError::from_plan)?;
+        let along = |piece: &worlds::plan::WallPiece, t: f64| {
+            [
+                piece.a[0] + piece.direction[0] * t,
+                piece.a[1] + piece.direction[1] * t,
+            ]
+        };
+        let segments: Vec<usize> = world
+            .walls
+            .iter()
+            .map(|w| worlds::route::wall_segments(&w.points, w.closed).count())
+            .collect();
+        for piece in &plan.pieces {
+            let wall = &world.walls[piece.wall];
+            let gaps = piece
+                .doors
+                .iter()
+                .filter_map(|&d| plan.doorway(d).map(|site| (site.start, site.end)))
+                .collect();
+            // Extend each piece by half the thickness at the corners of its
+            // own polyline so the pieces meeting there close without a
+            // notch. Not yet at the plan's other joints (an end on another
+            // wall's vertex): extending there too, as the sensors' geometry
+            // does, makes the drive of the generated world
+            // `office-20x10-2` 6 m longer than its trace (the trace's
+            // capsule walls end round there), and changes five built-in
+            // recordings; see ARCHITECTURE.md.
+            let half = wall.thickness / 2.0;
+            let corner_start = wall.closed || piece.segment > 0;
+            let corner_end = wall.closed || piece.segment + 1 < segments[piece.wall];
+            for (t0, t1) in cut_gaps(piece.length, gaps) {
+                let ext0 = if corner_start && t0 <= 0.0 { half } else { 0.0 };
+                let ext1 = if corner_end && t1 >= piece.length {
+                    half
+                } else {
+                    0.0
+                };
+                let collider = segment_cuboid(
+                    along(piece, t0 - ext0),
+                    along(piece, t1 + ext1),
+                    wall.thickness,
+                    wall.height,
+                );
+                physics.insert_collider(collider, Some(ground));
             }
         }
         let mut door_leaves = Vec::with_capacity(world.doors.len());
         for (d, door) in world.doors.iter().enumerate() {
-            let Some((a, b, g0, g1, wall)) = door_placed[d].take() else {
+            let Some(site) = plan.doorway(d) else {
                 return Err(SimError::DoorNotOnWall {
                     door: door.name.clone(),
                     centre: door.centre,
                 });
             };
-            let length = (b[0] - a[0]).hypot(b[1] - a[1]);
-            let (ux, uy) = ((b[0] - a[0]) / length, (b[1] - a[1]) / length);
+            let piece = &plan.pieces[site.piece];
+            let wall = &world.walls[site.wall];
             let leaf = segment_cuboid(
-                [a[0] + ux * g0, a[1] + uy * g0],
-                [a[0] + ux * g1, a[1] + uy * g1],
+                along(piece, site.start),
+                along(piece, site.end),
                 wall.thickness,
                 wall.height,
             )
@@ -359,8 +363,10 @@ impl Scene {
         let range_bearings = range_dirs.iter().map(|&(dc, ds)| ds.atan2(dc)).collect();
         let mut scene = Self {
             physics,
+            ground,
             robot,
             door_leaves,
+            bridges: vec![None; world.doors.len()],
             people,
             body: body.clone(),
             range_dirs,
@@ -381,8 +387,42 @@ impl Scene {
         self.physics.integration_parameters.dt = dt as f32;
     }
 
+    /// Make every doorway that a wall follower keeping `distance` metres
+    /// from the nearest surface passes by (the doorway rule,
+    /// [`worlds::plan::Doorway::passed_by`]) read as closed to the steering
+    /// range sensors while its door is open: a sensor collider filling the
+    /// doorway, which [`Scene::ranges`] sees and nothing collides with (nor
+    /// does [`Scene::ahead_clearance`] see it). So the follower passes by
+    /// the doorways the planned trace ([`worlds::route::obstacles_for`])
+    /// passes by, whatever its readings make of the jambs, and enters the
+    /// others. Doorways are the world's [`worlds::plan::Plan`]'s; a door it
+    /// cannot place gets no bridge.
+    pub fn bridge_doorways(&mut self, world: &World, distance: f64) {
+        let plan = worlds::plan::Plan::lenient(world);
+        let open = WorldState::at(world, 0.0).doors_open;
+        for (d, bridge) in self.bridges.iter_mut().enumerate() {
+            let Some(site) = plan.doorway(d).filter(|s| s.passed_by(distance)) else {
+                continue;
+            };
+            let piece = &plan.pieces[site.piece];
+            let wall = &world.walls[site.wall];
+            let at = |t: f64| {
+                [
+                    piece.a[0] + piece.direction[0] * t,
+                    piece.a[1] + piece.direction[1] * t,
+                ]
+            };
+            let collider =
+                segment_cuboid(at(site.start), at(site.end), wall.thickness, wall.height)
+                    .sensor(true)
+                    .enabled(open.get(d).copied().unwrap_or(false));
+            let ground = self.ground;
+            *bridge = Some(self.physics.insert_collider(collider, Some(ground)));
+        }
+    }
+
     /// Doors and people as `state` has them: door leaves enabled while
-    /// closed, people moved (kinematically, over the next step) to their
+    /// closed (steering bridges while open), people moved (kinematically, over the next step) to their
     /// positions, and those away disabled.
     pub fn apply_state(&mut self, world: &World, state: &WorldState) {
         for (d, &open) in state.doors_open.iter().enumerate() {
@@ -393,6 +433,16 @@ impl Scene {
                 && collider.is_enabled() == open
             {
                 collider.set_enabled(!open);
+            }
+            if let Some(collider) = self
+                .bridges
+                .get(d)
+                .copied()
+                .flatten()
+                .and_then(|h| self.physics.colliders.get_mut(h))
+                && collider.is_enabled() != open
+            {
+                collider.set_enabled(open);
             }
         }
         for (p, at) in state.people.iter().enumerate() {
@@ -431,9 +481,38 @@ impl Scene {
         }
     }
 
-    /// Advance the physics by one time step.
+    /// Advance the physics by one time step, and set the robot upright
+    /// again if it has tipped over by more than [`MAX_TILT`].
     pub fn step(&mut self) {
         self.physics.step();
+        self.keep_upright();
+    }
+
+    /// Set the robot's body upright (its rotation a pure turn about z, no
+    /// angular velocity about x or y) when its axis leans more than
+    /// [`MAX_TILT`] from the vertical.
+    ///
+    /// Rapier's locks on the body's rotations about x and y (set by
+    /// `enabled_rotations`) do not hold exactly: a lean of 1e-9 rad left by
+    /// rounding grows by itself, about a hundredfold every 400 s of
+    /// driving, so that after an hour the 0.8 m tall body lies nearly on
+    /// its side, touches walls it is far from, and sticks (`duckett-c`,
+    /// seeds 2 and 3, four laps: in the print bay at t = 3300 s). Below the
+    /// bound the body is left alone, so the drive's bits are those of the
+    /// physics as it was wherever the lean stays small.
+    fn keep_upright(&mut self) {
+        let Some(body) = self.physics.bodies.get_mut(self.robot) else {
+            return;
+        };
+        let up = *body.rotation() * Vector::Z;
+        if f64::from(up.x).hypot(f64::from(up.y)) <= MAX_TILT {
+            return;
+        }
+        let forward = *body.rotation() * Vector::X;
+        let heading = forward.y.atan2(forward.x);
+        body.set_rotation(Rotation::from_rotation_z(heading), false);
+        let w = body.angvel();
+        body.set_angvel(Vector::new(0.0, 0.0, w.z), false);
     }
 
     /// The robot's true pose: position in metres, heading in radians in (-pi, pi].
@@ -472,7 +551,9 @@ impl Scene {
     /// within `half_angle` radians of the heading, from the robot's centre,
     /// in metres; infinite when nothing is within `range_max`.
     pub fn ahead_clearance(&self, half_angle: f64) -> f64 {
-        let filter = QueryFilter::default().exclude_rigid_body(self.robot);
+        let filter = QueryFilter::default()
+            .exclude_sensors()
+            .exclude_rigid_body(self.robot);
         self.cast_ring(filter, |bearing| bearing.abs() <= half_angle)
             .into_iter()
             .flatten()
@@ -512,19 +593,5 @@ mod tests {
         assert_eq!(pieces, vec![(0.0, 2.0), (3.0, 6.0), (7.5, 10.0)]);
         // A door at the very start leaves one piece.
         assert_eq!(cut_gaps(4.0, vec![(0.0, 1.0)]), vec![(1.0, 4.0)]);
-    }
-
-    #[test]
-    fn door_on_segment_measures_along_and_across() {
-        // Segment (0,0)-(10,0), thickness 0.2: a door at (4, 0.05) lies 4 m along.
-        assert_eq!(
-            door_on_segment([4.0, 0.05], [0.0, 0.0], [10.0, 0.0], 0.2),
-            Some(4.0)
-        );
-        // 0.3 m off the centre line is more than half the thickness away.
-        assert_eq!(
-            door_on_segment([4.0, 0.3], [0.0, 0.0], [10.0, 0.0], 0.2),
-            None
-        );
     }
 }
