@@ -463,3 +463,126 @@ fn the_sun_moving_brightens_the_room_whose_window_faces_it_and_not_the_other() {
         "{error}"
     );
 }
+
+#[test]
+fn a_lamp_switched_off_lowers_its_rooms_ambient_by_its_indirect_light_only() {
+    // The test world with each room's interreflected light on (mean
+    // reflectance 0.5) and the warm lamp (west room) off from 10 s.
+    let mut world = world();
+    world.ambient.indirect = Some(worlds::Indirect { reflectance: 0.5 });
+    world.lights[0].schedule = vec![worlds::LightEvent {
+        time: 10.0,
+        level: 0.0,
+    }];
+    let suite = SensorSuite::new(&world, &camera_only(CameraConfig::default())).unwrap();
+    let on = suite.room_ambient(&WorldState::at(&world, 5.0));
+    let off = suite.room_ambient(&WorldState::at(&world, 15.0));
+    // West: 5 m x 4 m under 2.5 m, 2 * 20 + 18 * 2.5 = 85 m^2 of surface;
+    // rho / (A (1 - rho)) = 1 / 85; the warm lamp's flux in red is
+    // 4 pi * 2 * 1 (#ff): 8 pi / 85 = 0.295679 of full white, on top of
+    // the ambient 0.3 * 1 (#ff).
+    assert!((on[0][0] - (0.3 + 0.295_679)).abs() < 1e-6, "{:?}", on[0]);
+    assert!(
+        (on[0][0] - off[0][0] - 0.295_679).abs() < 1e-6,
+        "{on:?} {off:?}"
+    );
+    assert!((off[0][0] - 0.3).abs() < 1e-12, "{:?}", off[0]);
+    // East (2.8 m ceiling: 40 + 18 * 2.8 = 90.4 m^2), lit by the cool lamp
+    // only: unchanged, bit for bit. Its blue: the ambient 0.3 * 0.745404
+    // (#e0) plus 4 pi * 2.5 * 1 (#ff) / 90.4 = 0.347521.
+    assert_eq!(on[1], off[1]);
+    assert!(
+        (on[1][2] - (0.223_621 + 0.347_521)).abs() < 1e-6,
+        "{:?}",
+        on[1]
+    );
+    // The cool lamp dims to 0.3 at 20 s: the east room loses 0.7 of it.
+    let dim = suite.room_ambient(&WorldState::at(&world, 25.0));
+    assert!(
+        (on[1][2] - dim[1][2] - 0.7 * 0.347_521).abs() < 1e-6,
+        "{dim:?}"
+    );
+    // The camera sees it: the west room darker with the lamp off, by more
+    // than the lamp's direct light alone takes away (which the world
+    // without indirect light shows).
+    let plain = world.clone();
+    let mut plain = plain;
+    plain.ambient.indirect = None;
+    let camera = CameraConfig {
+        noise_sigma: 0.0,
+        ..CameraConfig::default()
+    };
+    let luma = |world: &worlds::World, time: f64| {
+        let suite = SensorSuite::new(world, &camera_only(camera.clone())).unwrap();
+        let frame = suite.capture(&WorldState::at(world, time), Pose2::new(2.0, 2.0, 0.0), 1);
+        mean_luma(&[frame.ring.unwrap()])
+    };
+    let with = luma(&world, 5.0) - luma(&world, 15.0);
+    let without = luma(&plain, 5.0) - luma(&plain, 15.0);
+    assert!(with > without + 5.0, "{with} codes with, {without} without");
+    // And without indirect light the rings are those of the world as it
+    // was (the fingerprinted bytes are the test above).
+    assert_eq!(luma(&plain, 5.0), luma(&self::world(), 5.0));
+}
+
+/// sRGB code to linear (IEC 61966-2-1), written out here.
+fn decode(code: u8) -> f64 {
+    let v = f64::from(code) / 255.0;
+    if v <= 0.04045 {
+        v / 12.92
+    } else {
+        ((v + 0.055) / 1.055).powf(2.4)
+    }
+}
+
+#[test]
+fn a_window_is_a_bright_patch_on_its_wall_following_the_daylight() {
+    // The south window (2 m wide, sill 0.9 m, 1.4 m tall, centre [2.5,
+    // 0.05]) at a gain of 0.1, seen from the west room facing it, at 9 h
+    // and by night: in the glass the ring's red is the wall's (lit by the
+    // lamp and the ambient light only: a window does not light its own
+    // wall) plus the glass's pi * 0.1 * 1.147895 = 0.360622 (see
+    // `sim::sensors::shading::daylight`; the daylight's red is #ff).
+    let at = |hour: f64| {
+        let mut world = daylit(hour);
+        world.windows[0].gain = 0.1;
+        world
+    };
+    let camera = CameraConfig {
+        noise_sigma: 0.0,
+        ..CameraConfig::default()
+    };
+    let ring = |world: &worlds::World| {
+        let suite = SensorSuite::new(world, &camera_only(camera.clone())).unwrap();
+        let pose = Pose2::new(2.5, 2.5, -std::f64::consts::FRAC_PI_2);
+        suite
+            .capture(&WorldState::at(world, 0.0), pose, 1)
+            .ring
+            .unwrap()
+    };
+    let (day, night) = (ring(&at(9.0)), ring(&at(21.0)));
+    let want = 0.360_622;
+    let (mut in_glass, mut brighter) = (0, 0);
+    for (d, n) in day.pixels.iter().zip(&night.pixels) {
+        let (ld, ln) = (decode(d[0]), decode(n[0]));
+        // The window's light brightens the room too (the floor under it by
+        // under 0.05): only the glass adds more than half its value.
+        if ld > ln + want / 2.0 {
+            brighter += 1;
+            // One code either side: an sRGB step is at most 1.2 % of the
+            // value above 0.2 in linear light.
+            if d[0] < 255 && (ld - ln - want).abs() < 0.013 * ld.max(0.2) {
+                in_glass += 1;
+            }
+        }
+    }
+    // The glass spans 2 m at 2.45 m (about 44 degrees: 44 columns of 360)
+    // and 1.4 m of height: hundreds of pixels, every one of them by the
+    // glass's value (none brighter by as much for anything else).
+    assert!(in_glass > 200, "{in_glass} pixels in the glass");
+    assert_eq!(in_glass, brighter, "{brighter} brighter pixels");
+    // At night the glass adds nothing: the world without the window.
+    let mut bare = at(21.0);
+    bare.windows.clear();
+    assert_eq!(ring(&bare).pixels, night.pixels);
+}

@@ -212,6 +212,36 @@ pub enum ValidationError {
         /// The most it may be (half the wall's thickness plus 1 cm), in metres.
         tolerance: f64,
     },
+    /// A window whose centre lies on no wall's face.
+    #[error("{}: centre {} is {distance:.3} m from the face of the nearest wall{}, more than {tol} m: a window must lie in a wall", Entity::Window(window.clone()), P(*centre), nearest_wall(*wall), tol = crate::validate::WINDOW_TOLERANCE)]
+    WindowNotInWall {
+        /// The window's name.
+        window: String,
+        /// Its centre, in metres.
+        centre: Point,
+        /// Index of the nearest wall, if there are walls.
+        wall: Option<usize>,
+        /// Distance from the centre to that wall's nearest face, in metres.
+        distance: f64,
+    },
+    /// A window on a wall's face that does not fit in the wall: facing
+    /// askew, wider than the wall's segment or taller than the wall.
+    #[error("{}: {field} {value:.3} does not fit in wall {wall} (the most it may be there is {limit:.3})", Entity::Window(window.clone()))]
+    WindowMisfit {
+        /// The window's name.
+        window: String,
+        /// Index of the wall it lies on.
+        wall: usize,
+        /// What does not fit: `facing_deg` (the value is how many degrees
+        /// it is off square to the wall), `width` (metres), `sill + height`
+        /// (metres).
+        field: &'static str,
+        /// The offending value.
+        value: f64,
+        /// The most it may be: degrees off square for `facing_deg`, else
+        /// metres.
+        limit: f64,
+    },
     /// A doorway that runs past the end of the wall segment it is set in.
     #[error("{}: a doorway {width:.3} m wide centred {along:.3} m along segment {segment} of wall {wall} runs past that segment's ends (it is {segment_length:.3} m long)", Entity::Door(door.clone()))]
     DoorPastWallEnd {

@@ -553,6 +553,7 @@ fn aliasing_layout(rooms: usize, alike: f64, seed: u64, attempt: u32) -> World {
         ambient: Ambient {
             colour: Srgb::new(255, 255, 255),
             intensity: 0.4,
+            indirect: None,
         },
         lights: Vec::new(),
         windows: Vec::new(),
@@ -865,6 +866,7 @@ fn office_layout(width_m: f64, depth_m: f64, seed: u64, attempt: u32) -> World {
         ambient: Ambient {
             colour: Srgb::new(255, 255, 255),
             intensity: 0.4,
+            indirect: None,
         },
         lights: Vec::new(),
         windows: Vec::new(),

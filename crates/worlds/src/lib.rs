@@ -86,7 +86,7 @@ mod validate;
 
 pub use error::{Entity, TraceError, ValidationError, ValidationErrors, WorldError};
 pub use model::{
-    Acoustic, Activity, Ambient, Daylight, Door, DoorEvent, Furniture, Light, LightEvent,
+    Acoustic, Activity, Ambient, Daylight, Door, DoorEvent, Furniture, Indirect, Light, LightEvent,
     LocationGrid, Material, Person, PersonEvent, Point, Room, Route, Shape, Side, Srgb, StartPose,
     StripeDirection, Texture, Wall, Window, World,
 };

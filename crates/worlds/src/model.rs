@@ -550,6 +550,14 @@ pub struct Room {
 }
 
 /// Light reaching every surface, whatever its orientation.
+///
+/// Without `indirect`, the same in every room: all the light that is not
+/// the point lights' direct light. With `indirect`, `colour` and
+/// `intensity` are only the light from elsewhere (neighbouring rooms,
+/// the sky through openings the world does not model), and each room
+/// adds the interreflected light of its own lamps and windows
+/// (`sim::sensors::shading::indirect` has the model), so that switching a
+/// lamp off or the sun moving changes rooms unevenly.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Ambient {
@@ -558,6 +566,11 @@ pub struct Ambient {
     /// Intensity, 0..1 of full white (default 0.35).
     #[schemars(range(min = ranges::AMBIENT_INTENSITY.min, max = ranges::AMBIENT_INTENSITY.max))]
     pub intensity: f64,
+    /// Each room's interreflected light from its lamps and windows, added
+    /// to the ambient light in that room (`None`, the default: none, the
+    /// ambient light alone, as earlier versions had it).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub indirect: Option<Indirect>,
 }
 
 impl Default for Ambient {
@@ -565,7 +578,26 @@ impl Default for Ambient {
         Self {
             colour: Srgb::new(255, 255, 255),
             intensity: 0.35,
+            indirect: None,
         }
+    }
+}
+
+/// The interreflected ("indirect") light of a room's lamps and windows.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields, default)]
+pub struct Indirect {
+    /// The mean reflectance of a room's surfaces (floor, walls and
+    /// ceiling together), 0..0.95 (default 0.5: a light ceiling, mid
+    /// walls and a dark floor, the usual design figures of 0.7, 0.5 and
+    /// 0.2 weighted by their areas in a room of a few metres).
+    #[schemars(range(min = ranges::REFLECTANCE.min, max = ranges::REFLECTANCE.max))]
+    pub reflectance: f64,
+}
+
+impl Default for Indirect {
+    fn default() -> Self {
+        Self { reflectance: 0.5 }
     }
 }
 

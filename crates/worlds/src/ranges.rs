@@ -112,6 +112,10 @@ pub const NOISE_AMPLITUDE: Range = range(0.0, 1.0, "");
 pub const CRITICAL_ANGLE_DEG: Range = range(0.0, 90.0, "deg");
 /// The ambient light's intensity, as a fraction of full white (0 to 10).
 pub const AMBIENT_INTENSITY: Range = range(0.0, 10.0, "");
+/// The mean reflectance of a room's surfaces for the interreflected light
+/// (0 to 0.95: a room of mirrors, reflectance 1, would hold its light for
+/// ever).
+pub const REFLECTANCE: Range = range(0.0, 0.95, "");
 /// A point light's intensity: the irradiance at 1 m, as a fraction of
 /// full white (0 to 1000; the built-in worlds use up to 4).
 pub const LIGHT_INTENSITY: Range = range(0.0, 1000.0, "");

@@ -272,6 +272,15 @@ impl Checker {
         }
         let ambient = world.ambient.intensity;
         self.within(&Entity::Ambient, "intensity", ambient, AMBIENT_INTENSITY);
+        if let Some(indirect) = &world.ambient.indirect {
+            let r = indirect.reflectance;
+            self.within(
+                &Entity::Ambient,
+                "indirect.reflectance",
+                r,
+                ranges::REFLECTANCE,
+            );
+        }
         for light in &world.lights {
             let e = Entity::Light(light.name.clone());
             let [x, y, z] = light.position;
@@ -514,6 +523,11 @@ impl Checker {
         // (Run only when every number is sound, so every door's is finite.)
         if let Err(errors) = crate::plan::Plan::new(world) {
             for error in errors {
+                self.push(error);
+            }
+        }
+        for window in &world.windows {
+            if let Err(error) = window_in_wall(world, window) {
                 self.push(error);
             }
         }
@@ -764,4 +778,95 @@ fn wall_obstacles(world: &World) -> Vec<Obstacle> {
         .into_iter()
         .filter(|o| matches!(o.owner, Entity::Wall(_)))
         .collect()
+}
+
+/// How far a window's centre may lie from its wall's face, and its glass
+/// run past the wall's segment, in metres (1 cm).
+pub const WINDOW_TOLERANCE: f64 = 0.01;
+
+/// How far a window may face from square to its wall, in degrees.
+pub const WINDOW_SQUARE_DEG: f64 = 1.0;
+
+/// Whether `window` lies in a wall of `world`: its centre on a face of a
+/// wall segment (within [`WINDOW_TOLERANCE`] of the face, the centre line
+/// plus or minus half the thickness), facing square out of that face
+/// (within [`WINDOW_SQUARE_DEG`]), its glass inside the segment's length
+/// and below the wall's top. The error names the window and the value.
+fn window_in_wall(world: &World, window: &crate::model::Window) -> Result<(), ValidationError> {
+    use crate::geometry::{dot, sub};
+    let name = || window.name.clone();
+    // The nearest face: (wall, segment, distance from the face, along,
+    // segment length, the face's outward normal).
+    let mut best: Option<(usize, usize, f64, f64, f64, Point)> = None;
+    for (w, wall) in world.walls.iter().enumerate() {
+        for (k, (a, b)) in crate::route::wall_segments(&wall.points, wall.closed).enumerate() {
+            let d = sub(b, a);
+            let length = d[0].hypot(d[1]);
+            if length.is_nan() || length <= 0.0 {
+                continue;
+            }
+            let u = [d[0] / length, d[1] / length];
+            let rel = sub(window.centre, a);
+            let along = dot(rel, u);
+            let side = u[0] * rel[1] - u[1] * rel[0];
+            let outside = (along.max(0.0) - along) + (along - length).max(0.0);
+            let off_face = (side.abs() - wall.thickness / 2.0).abs();
+            let distance = off_face.hypot(outside);
+            let normal = if side >= 0.0 {
+                [-u[1], u[0]]
+            } else {
+                [u[1], -u[0]]
+            };
+            if best.is_none_or(|b| distance < b.2) {
+                best = Some((w, k, distance, along, length, normal));
+            }
+        }
+    }
+    let Some((wall, _, distance, along, length, normal)) = best else {
+        return Err(ValidationError::WindowNotInWall {
+            window: name(),
+            centre: window.centre,
+            wall: None,
+            distance: f64::INFINITY,
+        });
+    };
+    if distance > WINDOW_TOLERANCE {
+        return Err(ValidationError::WindowNotInWall {
+            window: name(),
+            centre: window.centre,
+            wall: Some(wall),
+            distance,
+        });
+    }
+    let misfit = |field: &'static str, value: f64, limit: f64| ValidationError::WindowMisfit {
+        window: name(),
+        wall,
+        field,
+        value,
+        limit,
+    };
+    let facing = window.facing_deg.to_radians();
+    let off_square = dot([facing.cos(), facing.sin()], normal)
+        .clamp(-1.0, 1.0)
+        .acos()
+        .to_degrees();
+    if off_square > WINDOW_SQUARE_DEG {
+        return Err(misfit(
+            "facing_deg, degrees off square,",
+            off_square,
+            WINDOW_SQUARE_DEG,
+        ));
+    }
+    let half = window.width / 2.0;
+    let past = (half - along).max(along + half - length);
+    if past > WINDOW_TOLERANCE {
+        let room = 2.0 * along.min(length - along).max(0.0);
+        return Err(misfit("width", window.width, room));
+    }
+    let top = window.sill + window.height;
+    let height = world.walls[wall].height;
+    if top > height + WINDOW_TOLERANCE {
+        return Err(misfit("sill + height", top, height));
+    }
+    Ok(())
 }

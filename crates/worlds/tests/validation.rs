@@ -868,3 +868,48 @@ fn a_window_or_daylight_out_of_range_is_refused_naming_it() {
         "{messages:#?}"
     );
 }
+
+#[test]
+fn a_window_must_lie_in_a_wall_and_the_error_names_it_and_the_value() {
+    let with = |window: &str| format!("{BASE}\n[[windows]]\nname = \"w\"\n{window}\n");
+    // On the south wall's inner face (centre line y = 0, 0.1 m thick),
+    // facing north into the room, 2 m of glass in a 5 m stretch: valid.
+    let good = with("centre = [2, 0.05]\nfacing_deg = 90\nwidth = 2\nheight = 1.2");
+    assert!(errors(&good).is_empty(), "{:#?}", errors(&good));
+    // In the middle of the room: 0.95 m from the nearest wall face.
+    let message = only_error(&with(
+        "centre = [2, 1]\nfacing_deg = 90\nwidth = 1\nheight = 1",
+    ));
+    assert!(
+        message.contains("window \"w\"")
+            && message.contains("[2.000, 1.000]")
+            && message.contains("0.950 m")
+            && message.contains("must lie in a wall"),
+        "{message}"
+    );
+    // Facing along the wall, not out of it.
+    let message = only_error(&with(
+        "centre = [2, 0.05]\nfacing_deg = 0\nwidth = 1\nheight = 1",
+    ));
+    assert!(
+        message.contains("window \"w\"")
+            && message.contains("facing_deg, degrees off square, 90.000"),
+        "{message}"
+    );
+    // Running past the wall's corner at x = 0: 1.5 m centred 0.5 m from it.
+    let message = only_error(&with(
+        "centre = [0.5, 0.05]\nfacing_deg = 90\nwidth = 1.5\nheight = 1",
+    ));
+    assert!(
+        message.contains("window \"w\"") && message.contains("width 1.500"),
+        "{message}"
+    );
+    // Taller than the wall (2.5 m): sill 0.9 m + 2 m.
+    let message = only_error(&with(
+        "centre = [2, 0.05]\nfacing_deg = 90\nwidth = 1\nheight = 2",
+    ));
+    assert!(
+        message.contains("sill + height 2.900") && message.contains("2.500"),
+        "{message}"
+    );
+}

@@ -768,6 +768,15 @@ impl SensorSuite {
                 })
                 .collect()
         };
+        // Each room's ambient light (its lamps' and windows' indirect
+        // light; empty without it: the world's ambient everywhere).
+        let mut room_ambient = Vec::new();
+        self.lighting
+            .room_ambients(&state.light_levels, &mut room_ambient);
+        let ambient_of = |room: Option<usize>| match room.or(cam_room) {
+            Some(r) if !room_ambient.is_empty() => room_ambient[r],
+            _ => self.lighting.ambient,
+        };
         let floor_terms = plane_terms(0.0, true);
         let ceiling_terms = plane_terms(ceiling, false);
         let mut wall_terms: Vec<WallTerm> = Vec::with_capacity(self.lighting.lights.len());
@@ -883,8 +892,17 @@ impl SensorSuite {
                             );
                             wall_hit = k as usize;
                         }
+                        // The room the surface is seen in: the point 1 cm
+                        // back along the ray.
+                        let ambient = if room_ambient.is_empty() {
+                            self.lighting.ambient
+                        } else {
+                            let p = [hit.point[0] - 0.01 * dir[0], hit.point[1] - 0.01 * dir[1]];
+                            ambient_of(self.rooms.room_at(p))
+                        };
                         let (z, e) = rows.run(r0, r1);
-                        self.lighting.wall_irradiance_rows(&wall_terms, z, e);
+                        self.lighting
+                            .wall_irradiance_rows(&wall_terms, ambient, z, e);
                         self.appearances[hit.material].reflectance_column(
                             hit.u,
                             &rows.a[r0..r1],
@@ -899,6 +917,23 @@ impl SensorSuite {
                                 reflectance[2] * e[2],
                             ];
                         }
+                        // A window's glass adds the daylight it lets in.
+                        let patches = hit
+                            .segment_index()
+                            .and_then(|s| self.lighting.segment_windows.get(s));
+                        for patch in patches.into_iter().flatten() {
+                            if !(hit.u >= patch.u[0] && hit.u <= patch.u[1]) {
+                                continue;
+                            }
+                            let heights = &rows.a[r0..r1];
+                            for (lin, &z) in linear[r0..r1].iter_mut().zip(heights) {
+                                if z >= patch.z[0] && z <= patch.z[1] {
+                                    for (l, g) in lin.iter_mut().zip(patch.radiance) {
+                                        *l += g;
+                                    }
+                                }
+                            }
+                        }
                     }
                     Shows::Plane(floor, room) => {
                         let room = room as usize;
@@ -909,7 +944,8 @@ impl SensorSuite {
                             (ceiling_m, &ceiling_terms[room])
                         };
                         let (x, y, e) = rows.run_xy(r0, r1);
-                        self.lighting.plane_irradiance_rows(terms, x, y, e);
+                        self.lighting
+                            .plane_irradiance_rows(terms, ambient_of(Some(room)), x, y, e);
                         self.reflect_plane(material, &rows, r0, r1, &mut linear);
                     }
                     Shows::Cap(k, top, room) => {
@@ -930,7 +966,9 @@ impl SensorSuite {
                             &mut cap_terms,
                         );
                         let (x, y, e) = rows.run_xy(r0, r1);
-                        self.lighting.plane_irradiance_rows(&cap_terms, x, y, e);
+                        let ambient = ambient_of((room != u32::MAX).then_some(room as usize));
+                        self.lighting
+                            .plane_irradiance_rows(&cap_terms, ambient, x, y, e);
                         self.reflect_plane(hit.material, &rows, r0, r1, &mut linear);
                     }
                 }

@@ -293,6 +293,20 @@ impl SensorSuite {
         &self.config
     }
 
+    /// The ambient irradiance the camera gives each room's surfaces in
+    /// `state`, linear, per channel (fraction of full white), indexed like
+    /// `world.rooms`: the world's ambient light plus, with
+    /// `ambient.indirect`, the room's interreflected light from its lamps
+    /// at their levels and its windows (`shading::indirect`).
+    pub fn room_ambient(&self, state: &WorldState) -> Vec<[f64; 3]> {
+        let mut out = Vec::new();
+        self.lighting.room_ambients(&state.light_levels, &mut out);
+        if out.is_empty() {
+            out = vec![self.lighting.ambient; self.room_surfaces.len()];
+        }
+        out
+    }
+
     /// The plan index the sensors cast their rays through.
     pub fn plan(&self) -> &Plan {
         &self.plan

@@ -52,22 +52,46 @@ pub fn window_light(window: &worlds::Window, daylight: &worlds::Daylight) -> Poi
         window.centre[1] + 0.05 * inward[1],
         window.sill + window.height / 2.0,
     ];
-    let intensity = match sun(daylight.hour, daylight.noon_elevation_deg) {
-        None => 0.0,
-        Some((elevation, azimuth)) => {
-            let d = (daylight.hour - 6.0) / 12.0;
-            let s = plan_direction(azimuth, daylight.north_deg);
-            // The outward normal is minus the inward one.
-            let through = (-(s[0] * inward[0] + s[1] * inward[1])).max(0.0);
-            let sky = daylight.sky * (PI * d).sin();
-            let sun = daylight.sun * through * elevation.cos();
-            window.gain * window.width * window.height * (sky + sun)
-        }
-    };
+    let intensity = window.gain * window.width * window.height * sky_and_sun(window, daylight);
     PointLight {
         position,
         power: linear(daylight.colour).map(|c| c * intensity),
     }
+}
+
+/// The daylight through one square metre of `window`'s glass before its
+/// gain: `sky * sin(pi d) + sun * max(0, s . o) * cos e` (see the module's
+/// docs), 0 at night.
+fn sky_and_sun(window: &worlds::Window, daylight: &worlds::Daylight) -> f64 {
+    let Some((elevation, azimuth)) = sun(daylight.hour, daylight.noon_elevation_deg) else {
+        return 0.0;
+    };
+    let facing = window.facing_deg.to_radians();
+    let inward = [facing.cos(), facing.sin()];
+    let d = (daylight.hour - 6.0) / 12.0;
+    let s = plan_direction(azimuth, daylight.north_deg);
+    // The outward normal is minus the inward one.
+    let through = (-(s[0] * inward[0] + s[1] * inward[1])).max(0.0);
+    let sky = daylight.sky * (PI * d).sin();
+    let sun = daylight.sun * through * elevation.cos();
+    sky + sun
+}
+
+/// What the camera sees of `window`'s glass from inside, in the ring's
+/// linear units (a white surface under an irradiance of 1 shows 1): the
+/// glass as a Lambertian emitter whose intensity per square metre is the
+/// window light's, `gain * (sky * sin(pi d) + sun * max(0, s . o) * cos e)`,
+/// so its radiance times pi, `pi * gain * (...)`, per channel of the
+/// daylight's colour (a surface of reflectance `rho` under irradiance `E`
+/// shows `rho E`, its exitance, which is pi times its radiance). The
+/// camera adds this to what the wall shows there (the pane by night, a
+/// drawn blind: the wall's own colour), so the patch follows the daylight
+/// and vanishes at night or with the blinds drawn (gain 0). At noon the
+/// sky alone (0.4 by default) gives 1.26: a window saturates the camera
+/// as real ones do.
+pub fn glass_radiance(window: &worlds::Window, daylight: &worlds::Daylight) -> [f64; 3] {
+    let value = PI * window.gain * sky_and_sun(window, daylight);
+    linear(daylight.colour).map(|c| c * value)
 }
 
 #[cfg(test)]
@@ -93,6 +117,48 @@ mod tests {
         assert!(s[0].abs() < 1e-12 && (s[1] + 1.0).abs() < 1e-12);
         let e = plan_direction(PI / 2.0, 90.0);
         assert!((e[0] - 1.0).abs() < 1e-12 && e[1].abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_glass_by_hand_at_nine() {
+        // 9 h: d = 0.25, the sun at elevation 50 sin 45 deg = 35.355 deg,
+        // azimuth 135 deg (south-east). A window in a south wall (facing
+        // north, 90 deg) sees the sky 0.4 sin 45 deg = 0.282843 and the sun
+        // 1.5 * cos 45 deg (the sun's plan direction against the glass's
+        // outward normal) * cos 35.355 deg = 0.865052: 1.147895 through a
+        // square metre; the glass shows pi times that, times its gain.
+        let daylight = worlds::Daylight {
+            hour: 9.0,
+            ..worlds::Daylight::default()
+        };
+        let window = worlds::Window {
+            name: "w".into(),
+            centre: [0.0, 0.0],
+            facing_deg: 90.0,
+            width: 2.0,
+            sill: 0.9,
+            height: 1.4,
+            gain: 0.5,
+        };
+        let got = glass_radiance(&window, &daylight);
+        // The daylight's red is full (#ff): linear 1.
+        assert!((got[0] - 0.5 * 3.606_218).abs() < 1e-5, "{got:?}");
+        // Its blue (#f0) is linear 0.871367.
+        assert!(
+            (got[2] - 0.5 * 3.606_218 * 0.871_367).abs() < 1e-5,
+            "{got:?}"
+        );
+        // At night, and with the blind drawn, nothing.
+        let night = worlds::Daylight {
+            hour: 19.0,
+            ..daylight
+        };
+        assert_eq!(glass_radiance(&window, &night), [0.0; 3]);
+        let drawn = worlds::Window {
+            gain: 0.0,
+            ..window
+        };
+        assert_eq!(glass_radiance(&drawn, &daylight), [0.0; 3]);
     }
 
     #[test]

@@ -39,6 +39,27 @@ pub struct Lighting {
     pub room_lights: Vec<Vec<u16>>,
     /// Every light (for points in no room, and people).
     pub all_lights: Vec<u16>,
+    /// Each room's indirect light at level 1, light by light (see
+    /// [`super::indirect`]); empty when the world has no
+    /// `ambient.indirect`: then every room's ambient is [`Lighting::ambient`].
+    pub room_indirect: Vec<Vec<(u16, [f64; 3])>>,
+    /// The windows' glass on each static segment (by index in the plan),
+    /// as the camera sees it; empty when the world has no daylight or no
+    /// windows.
+    pub segment_windows: Vec<Vec<WindowPatch>>,
+}
+
+/// A window's glass on a wall face: where it is and what it shows (added
+/// to the wall's own colour there; [`super::daylight::glass_radiance`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct WindowPatch {
+    /// The glass's extent in the face's texture coordinate (`u` of a hit,
+    /// metres along the wall), from and to.
+    pub u: [f64; 2],
+    /// The glass's extent in height above the floor, metres, from and to.
+    pub z: [f64; 2],
+    /// What it adds, linear, per channel.
+    pub radiance: [f64; 3],
 }
 
 impl Lighting {
@@ -69,6 +90,7 @@ impl Lighting {
                     .map(|w| super::daylight::window_light(w, daylight)),
             );
         }
+        let lamps = world.lights.len();
         let all_lights: Vec<u16> = (0..lights.len() as u16).collect();
         let visible_from = |samples: &[[f64; 2]], l: &PointLight| {
             samples
@@ -93,7 +115,11 @@ impl Lighting {
                         let l = &lights[i];
                         let front = (l.position[0] - s.a[0]) * s.normal[0]
                             + (l.position[1] - s.a[1]) * s.normal[1];
-                        front > 0.0 && visible_from(&samples, l)
+                        // A window's light stands 5 cm in front of its own
+                        // wall; the glass's light grazes that wall (at 90
+                        // degrees from its normal) and lights it not at all.
+                        let own_wall = i >= lamps && front < 0.1;
+                        front > 0.0 && !own_wall && visible_from(&samples, l)
                     })
                     .map(|i| i as u16)
                     .collect()
@@ -146,6 +172,20 @@ impl Lighting {
                     .collect()
             })
             .collect();
+        let room_indirect = match world.ambient.indirect {
+            Some(indirect) => {
+                super::indirect::room_terms(world, indirect.reflectance, &lights, lamps)
+            }
+            None => Vec::new(),
+        };
+        let segment_windows = match &world.daylight {
+            Some(daylight) if !world.windows.is_empty() => plan
+                .segments()
+                .iter()
+                .map(|s| window_patches(world, daylight, s))
+                .collect(),
+            _ => Vec::new(),
+        };
         Self {
             ambient,
             lights,
@@ -153,6 +193,34 @@ impl Lighting {
             circle_lights,
             room_lights,
             all_lights,
+            room_indirect,
+            segment_windows,
+        }
+    }
+
+    /// Whether rooms differ in their ambient light (the world has
+    /// `ambient.indirect`).
+    #[inline]
+    pub fn has_indirect(&self) -> bool {
+        !self.room_indirect.is_empty()
+    }
+
+    /// Each room's ambient irradiance with the lights at `levels`, into
+    /// `out` (cleared first; left empty without indirect light): the
+    /// world's ambient plus the sum, light by light in index order, of
+    /// each light's level times its indirect share
+    /// ([`super::indirect`]).
+    pub fn room_ambients(&self, levels: &[f64], out: &mut Vec<[f64; 3]>) {
+        out.clear();
+        for terms in &self.room_indirect {
+            let mut e = self.ambient;
+            for &(i, share) in terms {
+                let level = levels.get(i as usize).copied().unwrap_or(1.0);
+                for (ec, sc) in e.iter_mut().zip(share) {
+                    *ec += level * sc;
+                }
+            }
+            out.push(e);
         }
     }
 
@@ -285,7 +353,13 @@ impl Lighting {
     /// exactly. Shares near a light (squared distance at most 1e-12 m²) are
     /// left out, as in [`Lighting::irradiance`].
     #[inline(always)]
-    pub fn wall_irradiance_rows(&self, terms: &[WallTerm], z: &[f64], e: [&mut [f64]; 3]) {
+    pub fn wall_irradiance_rows(
+        &self,
+        terms: &[WallTerm],
+        ambient: [f64; 3],
+        z: &[f64],
+        e: [&mut [f64]; 3],
+    ) {
         assert!(z.len().is_multiple_of(ROW_BLOCK), "rows in whole blocks");
         let wide = z.len() - z.len() % LANES;
         let (z, z_tail) = z.split_at(wide);
@@ -300,16 +374,21 @@ impl Lighting {
             .zip(er.chunks_exact_mut(LANES))
             .zip(eg.chunks_exact_mut(LANES).zip(eb.chunks_exact_mut(LANES)));
         for ((z, er), (eg, eb)) in blocks {
-            self.wall_block::<LANES>(terms, z, [er, eg, eb]);
+            Self::wall_block::<LANES>(terms, ambient, z, [er, eg, eb]);
         }
         if !z_tail.is_empty() {
-            self.wall_block::<ROW_BLOCK>(terms, z_tail, [er_tail, eg_tail, eb_tail]);
+            Self::wall_block::<ROW_BLOCK>(terms, ambient, z_tail, [er_tail, eg_tail, eb_tail]);
         }
     }
 
     /// [`Lighting::wall_irradiance_rows`] of one block of `N` rows.
     #[inline(always)]
-    fn wall_block<const N: usize>(&self, terms: &[WallTerm], z: &[f64], e: [&mut [f64]; 3]) {
+    fn wall_block<const N: usize>(
+        terms: &[WallTerm],
+        ambient: [f64; 3],
+        z: &[f64],
+        e: [&mut [f64]; 3],
+    ) {
         let [zh, zl] = split_block::<N>(z.try_into().expect("a whole block"), 0.0);
         let mut sums = [[0f32; N]; 3];
         for t in terms {
@@ -322,7 +401,7 @@ impl Lighting {
                 sums[2][i] += k * pb;
             }
         }
-        add_to_ambient(self.ambient, &sums, e);
+        add_to_ambient(ambient, &sums, e);
     }
 
     /// [`Lighting::irradiance`] at the plan points `(x[i], y[i])` of the
@@ -336,6 +415,7 @@ impl Lighting {
     pub fn plane_irradiance_rows(
         &self,
         terms: &[PlaneTerm],
+        ambient: [f64; 3],
         x: &[f64],
         y: &[f64],
         e: [&mut [f64]; 3],
@@ -355,18 +435,24 @@ impl Lighting {
             .zip(er.chunks_exact_mut(LANES))
             .zip(eg.chunks_exact_mut(LANES).zip(eb.chunks_exact_mut(LANES)));
         for (((x, y), er), (eg, eb)) in blocks {
-            self.plane_block::<LANES>(terms, x, y, [er, eg, eb]);
+            Self::plane_block::<LANES>(terms, ambient, x, y, [er, eg, eb]);
         }
         if !x_tail.is_empty() {
-            self.plane_block::<ROW_BLOCK>(terms, x_tail, y_tail, [er_tail, eg_tail, eb_tail]);
+            Self::plane_block::<ROW_BLOCK>(
+                terms,
+                ambient,
+                x_tail,
+                y_tail,
+                [er_tail, eg_tail, eb_tail],
+            );
         }
     }
 
     /// [`Lighting::plane_irradiance_rows`] of one block of `N` points.
     #[inline(always)]
     fn plane_block<const N: usize>(
-        &self,
         terms: &[PlaneTerm],
+        ambient: [f64; 3],
         x: &[f64],
         y: &[f64],
         e: [&mut [f64]; 3],
@@ -387,7 +473,7 @@ impl Lighting {
                 sums[2][i] += k * pb;
             }
         }
-        add_to_ambient(self.ambient, &sums, e);
+        add_to_ambient(ambient, &sums, e);
     }
 
     /// The point-independent terms of [`Lighting::irradiance`] on the
@@ -428,6 +514,40 @@ impl Lighting {
             });
         }
     }
+}
+
+/// The glass of the windows of `world` that lie on static segment `s`
+/// (a wall face facing the way the window does, within 2 cm of its
+/// centre), as the camera sees it under `daylight`.
+fn window_patches(
+    world: &World,
+    daylight: &worlds::Daylight,
+    s: &crate::geometry::Segment,
+) -> Vec<WindowPatch> {
+    let d = [s.b[0] - s.a[0], s.b[1] - s.a[1]];
+    let length = d[0].hypot(d[1]);
+    if !matches!(s.owner, crate::geometry::Owner::Wall(_)) || length <= 0.0 {
+        return Vec::new();
+    }
+    let u = [d[0] / length, d[1] / length];
+    world
+        .windows
+        .iter()
+        .filter_map(|w| {
+            let facing = w.facing_deg.to_radians();
+            let square = facing.cos() * s.normal[0] + facing.sin() * s.normal[1];
+            let rel = [w.centre[0] - s.a[0], w.centre[1] - s.a[1]];
+            let off = (rel[0] * s.normal[0] + rel[1] * s.normal[1]).abs();
+            let along = rel[0] * u[0] + rel[1] * u[1];
+            let half = w.width / 2.0;
+            let overlaps = along + half > 0.0 && along - half < length;
+            (square > 0.99 && off < 0.02 && overlaps).then(|| WindowPatch {
+                u: [s.u0 + along - half, s.u0 + along + half],
+                z: [w.sill, w.sill + w.height],
+                radiance: super::daylight::glass_radiance(w, daylight),
+            })
+        })
+        .collect()
 }
 
 /// Rows the row kernels light at once where they can, one `f32` lane each.
@@ -521,6 +641,8 @@ mod tests {
             circle_lights: Vec::new(),
             room_lights: Vec::new(),
             all_lights: vec![0, 1, 2],
+            room_indirect: Vec::new(),
+            segment_windows: Vec::new(),
         }
     }
 
@@ -548,7 +670,7 @@ mod tests {
         let mut terms = Vec::new();
         l.wall_terms(point, normal, &l.all_lights, levels, &mut terms);
         let [mut r, mut g, mut b] = buffers(z.len());
-        l.wall_irradiance_rows(&terms, &padded(z), [&mut r, &mut g, &mut b]);
+        l.wall_irradiance_rows(&terms, l.ambient, &padded(z), [&mut r, &mut g, &mut b]);
         for (i, &zi) in z.iter().enumerate() {
             let n = [normal[0], normal[1], 0.0];
             let want = l.irradiance([point[0], point[1], zi], n, &l.all_lights, levels);
@@ -565,7 +687,13 @@ mod tests {
         let mut terms = Vec::new();
         l.plane_terms(z, up, &l.all_lights, levels, [x[0], y[0]], &mut terms);
         let [mut r, mut g, mut b] = buffers(x.len());
-        l.plane_irradiance_rows(&terms, &padded(x), &padded(y), [&mut r, &mut g, &mut b]);
+        l.plane_irradiance_rows(
+            &terms,
+            l.ambient,
+            &padded(x),
+            &padded(y),
+            [&mut r, &mut g, &mut b],
+        );
         let n = [0.0, 0.0, if up { 1.0 } else { -1.0 }];
         for i in 0..x.len() {
             let want = l.irradiance([x[i], y[i], z], n, &l.all_lights, levels);
@@ -598,7 +726,7 @@ mod tests {
         let mut terms = Vec::new();
         l.wall_terms([0.0, 0.0], [1.0, 0.0], &l.all_lights, &levels, &mut terms);
         let [mut r, mut g, mut b] = buffers(z.len());
-        l.wall_irradiance_rows(&terms, &padded(&z), [&mut r, &mut g, &mut b]);
+        l.wall_irradiance_rows(&terms, l.ambient, &padded(&z), [&mut r, &mut g, &mut b]);
         let light_1 = 0.5 * 4.0 * 0.5 / (25.0f64 + 0.25).powf(1.5);
         assert!((r[3] - (0.1 + 1.0 + light_1)).abs() < 1e-6, "{}", r[3]);
 
@@ -609,13 +737,19 @@ mod tests {
         let mut terms = Vec::new();
         l.plane_terms(0.0, true, &l.all_lights, &levels, [0.0, 0.0], &mut terms);
         let [mut r, mut g, mut b] = buffers(x.len());
-        l.plane_irradiance_rows(&terms, &padded(&x), &padded(&y), [&mut r, &mut g, &mut b]);
+        l.plane_irradiance_rows(
+            &terms,
+            l.ambient,
+            &padded(&x),
+            &padded(&y),
+            [&mut r, &mut g, &mut b],
+        );
         let light_1 = 0.5 * 0.5 * 2.0 / (9.0f64 + 9.0 + 4.0).powf(1.5);
         assert!((r[0] - (0.26 + light_1)).abs() < 1e-6, "{}", r[0]);
 
         // No lights: the ambient light exactly.
         let [mut a, mut b, mut c] = buffers(z.len());
-        l.wall_irradiance_rows(&[], &padded(&z), [&mut a, &mut b, &mut c]);
+        l.wall_irradiance_rows(&[], l.ambient, &padded(&z), [&mut a, &mut b, &mut c]);
         assert!(a.iter().all(|&v| v == 0.1) && c.iter().all(|&v| v == 0.05));
     }
 
