@@ -8,14 +8,16 @@
 //! - the fraction of readings with no echo;
 //! - the spread of the second lap's stops from the first lap's path: the
 //!   distance of each stop of lap 2 to the polyline through the stops of
-//!   lap 1, in metres (median, 90th percentile, largest).
+//!   lap 1, in metres (median, 95th percentile, largest).
 //!
 //! `cargo run --release -p sim --example realism [seed]`. Prints a Markdown
-//! table. With `PLACEBENCH_IDEAL_ACOUSTICS=1` the sonar uses the purely
-//! specular model (`SonarConfig::purely_specular`) and the robot the exact
-//! motion (`LapVariation::none`), for a comparison in one build (the worlds
-//! are today's either way: their door frames and the rooms behind their
-//! doors stay).
+//! table. With `PLACEBENCH_IDEAL_ACOUSTICS=1`, the "before" of issue 12:
+//! the sonar uses the purely specular model
+//! (`SonarConfig::purely_specular`), the robot the exact motion
+//! (`LapVariation::none`), and the worlds lose the building features the
+//! issue added ([`without_features`]: door frames, skirting, wall-hung
+//! notice boards and radiators, every surface's relief), for a comparison
+//! in one build. The rooms behind the doors stay (the routes need them).
 
 use perception::{CellState, OccupancyGridBuilder, OccupancyGridConfig};
 use sim::{SensorConfig, SimConfig, simulate};
@@ -28,11 +30,11 @@ fn main() {
     let ideal = std::env::var("PLACEBENCH_IDEAL_ACOUSTICS").is_ok_and(|v| v == "1");
     let builder = OccupancyGridBuilder::new(OccupancyGridConfig::default()).expect("default grid");
     println!(
-        "| world | occupied | empty | unknown | no echo | lap spread median / p90 / max (m) |"
+        "| world | occupied | empty | unknown | no echo | lap spread median / p95 / max (m) |"
     );
     println!("|---|---|---|---|---|---|");
     for name in worlds::builtin::names() {
-        let world = worlds::builtin::get(name).expect("built in");
+        let mut world = worlds::builtin::get(name).expect("built in");
         let mut config = SimConfig {
             seed,
             laps: Some(2),
@@ -45,6 +47,7 @@ fn main() {
         };
         if ideal {
             realism_off(&mut config);
+            without_features(&mut world);
         }
         let rec = match simulate(&world, &config, &|_| {}) {
             Ok(rec) => rec,
@@ -102,7 +105,7 @@ fn main() {
             pct(unknown, cells),
             pct(silent, readings),
             at(0.5),
-            at(0.9),
+            at(0.95),
             at(1.0),
         );
     }
@@ -115,6 +118,24 @@ fn realism_off(config: &mut SimConfig) {
         config.sensors.sonar = Some(sonar.purely_specular());
     }
     config.robot.variation = sim::robot::LapVariation::none();
+}
+
+/// `world` without the building features issue 12 added: no door frames,
+/// no skirting, no furniture hung on a wall (notice boards, radiators:
+/// anything above the floor), and every material smooth to the sonar (the
+/// bare block walls, shelves, plants and fabrics a mirror like paint).
+fn without_features(world: &mut worlds::World) {
+    for door in &mut world.doors {
+        door.frame = None;
+    }
+    for wall in &mut world.walls {
+        wall.skirting = None;
+    }
+    world.furniture.retain(|f| f.elevation == 0.0);
+    for material in &mut world.materials {
+        material.acoustic.surface = worlds::Surface::Smooth;
+        material.acoustic.relief = None;
+    }
 }
 
 /// Distance from `p` to the polyline through `path`, in metres.

@@ -46,7 +46,7 @@ const LIBRARY: &[Entry] = &[
     },
     Entry {
         name: "ulrich-apartment",
-        description: "Ulrich & Nourbakhsh tests 1-2: an apartment of eight rooms, 14 x 10 m, each room its own colours",
+        description: "Ulrich & Nourbakhsh tests 1-2: an apartment of eight rooms, 14 x 10 m, paints and floors repeated between rooms, windows and daylight",
         source: include_str!("../../../worlds/ulrich-apartment.toml"),
     },
     Entry {
