@@ -50,6 +50,11 @@ pub enum SimError {
         /// The segment's length, in metres.
         length: f64,
     },
+    /// The world does not validate ([`worlds::World::valid_plan`]): every
+    /// problem, each naming its entity and value. A drive validates its
+    /// world once, before it builds anything from it.
+    #[error("{0}")]
+    InvalidWorld(Box<worlds::ValidationErrors>),
     /// A geometric quantity of an entity is not finite or out of range.
     #[error("{entity}: {quantity} = {} is invalid ({expected})", Num(*value))]
     InvalidGeometry {

@@ -484,15 +484,20 @@ impl<'w> Drive<'w> {
     /// configuration, trace the route's plan, fix the budget, build the
     /// physics scene. Returns the drive and its first stop (at time 0).
     ///
-    /// Errors: bad parameters, no such route, a route that cannot be
-    /// traced, a run over [`MAX_RUN_STEPS`], a world the scene cannot be
-    /// built from.
+    /// Errors: bad parameters, no such route, a world that does not
+    /// validate ([`SimError::InvalidWorld`], checked once here and nowhere
+    /// after), a route that cannot be traced, a run over
+    /// [`MAX_RUN_STEPS`].
     pub fn new(world: &'w World, config: &'w SimConfig) -> Result<(Self, Stop), SimError> {
         // Every number within its range in the configuration's schema.
         crate::config::check(config)?;
         config.robot.validate()?;
         check_schedule(&config.frames)?;
         let route = select_route(world, config)?;
+        // The one gate: everything below builds from a valid world's plan.
+        let walls = world
+            .valid_plan()
+            .map_err(|errors| SimError::InvalidWorld(Box::new(errors)))?;
         let laps = config.laps.unwrap_or_else(|| route.laps());
         if !worlds::ranges::LAPS.contains(f64::from(laps)) {
             return Err(SimError::InvalidParameter {
@@ -537,7 +542,7 @@ impl<'w> Drive<'w> {
         // The robot is put down near the route's start; its laps are
         // tracked from the route's start all the same.
         let mut noise = MotionNoise::new(robot, motion_seed(config.seed));
-        let mut scene = Scene::new(world, &robot.body, noise.start(start))?;
+        let mut scene = Scene::new(world, &walls, &robot.body, noise.start(start))?;
         scene.set_dt(robot.dt);
         if let Route::WallFollow { distance, .. } = route {
             // The follower passes by the doorways the plan's trace passes by.

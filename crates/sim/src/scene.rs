@@ -119,33 +119,6 @@ fn cut_gaps(length: f64, mut gaps: Vec<(f64, f64)>) -> Vec<(f64, f64)> {
     pieces
 }
 
-fn check_positive(entity: String, quantity: &'static str, value: f64) -> Result<(), SimError> {
-    if value.is_finite() && value > 0.0 {
-        Ok(())
-    } else {
-        Err(SimError::InvalidGeometry {
-            entity,
-            quantity,
-            value,
-            expected: "a finite number > 0",
-        })
-    }
-}
-
-fn check_finite_point(entity: String, quantity: &'static str, p: [f64; 2]) -> Result<(), SimError> {
-    for value in p {
-        if !value.is_finite() {
-            return Err(SimError::InvalidGeometry {
-                entity,
-                quantity,
-                value,
-                expected: "a finite coordinate",
-            });
-        }
-    }
-    Ok(())
-}
-
 /// A fixed, frictionless cuboid collider `length` long between `a` and
 /// `b`, of full `thickness` and `height`, standing on the floor.
 fn segment_cuboid(a: [f64; 2], b: [f64; 2], thickness: f64, height: f64) -> ColliderBuilder {
@@ -176,15 +149,20 @@ fn upright_cylinder(radius: f64, height: f64) -> ColliderBuilder {
 }
 
 impl Scene {
-    /// Build the scene of `world` with the robot at `start`.
+    /// Build the scene of `world` with the robot at `start`, from `plan`,
+    /// the world's plan as [`World::valid_plan`](worlds::World::valid_plan)
+    /// gives it: the world has been validated (every size finite and
+    /// positive, every door placed), so nothing is checked again here.
+    /// `body` is a checked configuration's ([`crate::config::check`]).
     ///
-    /// Errors: a door whose centre lies on no wall ([`SimError::DoorNotOnWall`]),
-    /// a door wider than its segment ([`SimError::DoorDoesNotFit`]), or a
-    /// non-finite or non-positive size ([`SimError::InvalidGeometry`]).
-    pub fn new(world: &World, body: &RobotBody, start: Pose2) -> Result<Self, SimError> {
-        check_positive("robot".into(), "radius", body.radius)?;
-        check_positive("robot".into(), "height", body.height)?;
-        check_positive("robot".into(), "range_max", body.range_max)?;
+    /// Errors: fewer than 8 steering range sensors
+    /// ([`SimError::InvalidGeometry`]).
+    pub(crate) fn new(
+        world: &World,
+        plan: &worlds::plan::Plan,
+        body: &RobotBody,
+        start: Pose2,
+    ) -> Result<Self, SimError> {
         if body.range_count < 8 {
             return Err(SimError::InvalidGeometry {
                 entity: "robot".into(),
@@ -193,7 +171,6 @@ impl Scene {
                 expected: "at least 8 range sensors",
             });
         }
-        check_finite_point("robot start".into(), "position", [start.x, start.y])?;
 
         let mut physics = PhysicsWorld {
             gravity: Vector::ZERO,
@@ -202,18 +179,8 @@ impl Scene {
         physics.integration_parameters.dt = 1.0 / 20.0;
 
         let ground = physics.insert_body(RigidBodyBuilder::fixed());
-        // `simulate` takes a world that need not have been validated, so its
-        // walls' numbers are checked here (validation makes the same checks).
-        for (w, wall) in world.walls.iter().enumerate() {
-            check_positive(format!("wall {w}"), "thickness", wall.thickness)?;
-            check_positive(format!("wall {w}"), "height", wall.height)?;
-            for p in &wall.points {
-                check_finite_point(format!("wall {w}"), "point", *p)?;
-            }
-        }
         // Which segment each door sits in, where its doorway cuts it, and
         // which wall ends are joints: the world's one plan.
-        let plan = worlds::plan::Plan::new(world).map_err(SimError::from_plan)?;
         let along = |piece: &worlds::plan::WallPiece, t: f64| {
             [
                 piece.a[0] + piece.direction[0] * t,
@@ -261,6 +228,8 @@ impl Scene {
         }
         let mut door_leaves = Vec::with_capacity(world.doors.len());
         for (d, door) in world.doors.iter().enumerate() {
+            // A valid world's plan places every door; a plan that does not
+            // (not built by `valid_plan`) is refused, never misindexed.
             let Some(site) = plan.doorway(d) else {
                 return Err(SimError::DoorNotOnWall {
                     door: door.name.clone(),
@@ -279,49 +248,36 @@ impl Scene {
             door_leaves.push(physics.insert_collider(leaf, Some(ground)));
         }
         for item in &world.furniture {
-            let entity = || format!("furniture {:?}", item.name);
-            check_positive(entity(), "height", item.height)?;
             let collider = match &item.shape {
                 Shape::Box {
                     centre,
                     size,
                     rotation_deg,
-                } => {
-                    check_finite_point(entity(), "centre", *centre)?;
-                    check_positive(entity(), "size", size[0])?;
-                    check_positive(entity(), "size", size[1])?;
-                    ColliderBuilder::cuboid(
-                        (size[0] / 2.0) as f32,
-                        (size[1] / 2.0) as f32,
-                        (item.height / 2.0) as f32,
-                    )
+                } => ColliderBuilder::cuboid(
+                    (size[0] / 2.0) as f32,
+                    (size[1] / 2.0) as f32,
+                    (item.height / 2.0) as f32,
+                )
+                .translation(Vector::new(
+                    centre[0] as f32,
+                    centre[1] as f32,
+                    (item.elevation + item.height / 2.0) as f32,
+                ))
+                .rotation(Vector::new(0.0, 0.0, rotation_deg.to_radians() as f32))
+                .friction(0.0)
+                .friction_combine_rule(CoefficientCombineRule::Min),
+                Shape::Cylinder { centre, radius } => upright_cylinder(*radius, item.height)
                     .translation(Vector::new(
                         centre[0] as f32,
                         centre[1] as f32,
                         (item.elevation + item.height / 2.0) as f32,
-                    ))
-                    .rotation(Vector::new(0.0, 0.0, rotation_deg.to_radians() as f32))
-                    .friction(0.0)
-                    .friction_combine_rule(CoefficientCombineRule::Min)
-                }
-                Shape::Cylinder { centre, radius } => {
-                    check_finite_point(entity(), "centre", *centre)?;
-                    check_positive(entity(), "radius", *radius)?;
-                    upright_cylinder(*radius, item.height).translation(Vector::new(
-                        centre[0] as f32,
-                        centre[1] as f32,
-                        (item.elevation + item.height / 2.0) as f32,
-                    ))
-                }
+                    )),
             };
             physics.insert_collider(collider, Some(ground));
         }
         let initial = WorldState::at(world, 0.0);
         let mut people = Vec::with_capacity(world.people.len());
         for (p, person) in world.people.iter().enumerate() {
-            let entity = || format!("person {:?}", person.name);
-            check_positive(entity(), "radius", person.radius)?;
-            check_positive(entity(), "height", person.height)?;
             let at = initial.people[p];
             let (handle, _) = physics.insert(
                 RigidBodyBuilder::kinematic_position_based().translation(Vector::new(

@@ -80,8 +80,38 @@ impl World {
         }
     }
 
-    /// Every problem found, in the order the checks ran (empty when valid).
-    pub fn validation_errors(&self) -> Vec<ValidationError> {
+    /// The world's [`Plan`](crate::plan::Plan), once the world is sound as
+    /// a building: the one gate the simulator passes a world through
+    /// before it builds anything from it. It runs checks 1 to 4 of
+    /// [`World::validate`] (numbers, names, shapes, placement), so with
+    /// `Ok` every number the plan's stages read is finite and in range
+    /// (coordinates, wall thickness and height, door widths, furniture's
+    /// and people's sizes), every material named exists and every door
+    /// sits in its wall. The routes' and doors' checks (5 and 6) are left
+    /// out: a drive meets those itself and says so where it happens (a
+    /// perturbation may close a door a route passes through, which
+    /// validation refuses and a drive reports as the robot stuck there).
+    /// `Err` lists every problem found, as [`World::validate`] does.
+    pub fn valid_plan(&self) -> Result<crate::plan::Plan, ValidationErrors> {
+        let errors = self.building_checks().0.errors;
+        let errors = if errors.is_empty() {
+            match crate::plan::Plan::new(self) {
+                Ok(plan) => return Ok(plan),
+                Err(errors) => errors,
+            }
+        } else {
+            errors
+        };
+        Err(ValidationErrors {
+            source: None,
+            world: self.name.clone(),
+            errors,
+        })
+    }
+
+    /// Checks 1 to 4 run (numbers, names, shapes, placement; placement only
+    /// with every number in range), and whether every number was sound.
+    fn building_checks(&self) -> (Checker, bool) {
         let mut check = Checker::default();
         check.numbers(self);
         // The geometry is checked only with every number in range: a wall
@@ -91,6 +121,14 @@ impl World {
         check.shapes(self, numbers_sound);
         if numbers_sound {
             check.placement(self);
+        }
+        (check, numbers_sound)
+    }
+
+    /// Every problem found, in the order the checks ran (empty when valid).
+    pub fn validation_errors(&self) -> Vec<ValidationError> {
+        let (mut check, numbers_sound) = self.building_checks();
+        if numbers_sound {
             check.routes(self);
             check.doors_lead_somewhere(self);
         }
