@@ -125,7 +125,7 @@ pub fn eval(args: EvalArgs) -> Result<()> {
         &cache,
         &mut |c| collected.extend(c),
     )?;
-    print_summary(&results.scenarios[0]);
+    print_summary(&results.scenarios[0])?;
     if let Some(dir) = &args.responses_out {
         std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
         let names = &results.scenarios[0].locations;
@@ -139,19 +139,19 @@ pub fn eval(args: EvalArgs) -> Result<()> {
             let path = dir.join(responses_file(&c.label, c.seed, &c.test));
             report::write_atomically(&path, text.as_bytes())?;
         }
-        println!(
+        outln!(
             "responses: {} file(s) in {}",
             collected.len(),
             dir.display()
-        );
+        )?;
     }
     let written = report::write(&args.out, &results, &timings)
         .with_context(|| format!("writing the report into {}", args.out.display()))?;
-    println!("Report: {}", written.index.display());
+    outln!("Report: {}", written.index.display())?;
     Ok(())
 }
 
-fn print_summary(r: &ScenarioResult) {
+fn print_summary(r: &ScenarioResult) -> Result<()> {
     for x in &r.summary {
         let mut parts = Vec::new();
         for k in [
@@ -168,8 +168,9 @@ fn print_summary(r: &ScenarioResult) {
                 parts.push(format!("{k} {}", crate::cmd_study::number(e.mean)));
             }
         }
-        println!("{} / {}: {}", x.test, x.label, parts.join(", "));
+        outln!("{} / {}: {}", x.test, x.label, parts.join(", "))?;
     }
+    Ok(())
 }
 
 /// Options of `placebench score`.
@@ -309,7 +310,7 @@ pub fn score(args: ScoreArgs) -> Result<()> {
         seeds,
         summary,
     };
-    print_summary(&scenario);
+    print_summary(&scenario)?;
     let results = StudyResults {
         provenance: provenance(vec![(name, args.responses.display().to_string())]),
         scenarios: vec![scenario],
@@ -328,7 +329,7 @@ pub fn score(args: ScoreArgs) -> Result<()> {
     };
     let written = report::write(&args.out, &results, &timings)
         .with_context(|| format!("writing the report into {}", args.out.display()))?;
-    println!("Report: {}", written.index.display());
+    outln!("Report: {}", written.index.display())?;
     Ok(())
 }
 
@@ -424,13 +425,13 @@ pub fn export(args: ExportArgs) -> Result<()> {
         &options,
     )
     .with_context(|| format!("writing {}", args.out.display()))?;
-    println!(
+    outln!(
         "wrote {}: {} reference and {} query images, {:.1} correct references per query ({} queries have none)",
         args.out.display(),
         summary.references,
         summary.queries,
         summary.matches_per_query,
         summary.queries_without_match
-    );
+    )?;
     Ok(())
 }

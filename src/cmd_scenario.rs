@@ -32,14 +32,14 @@ pub fn run(command: ScenarioCommand) -> Result<()> {
         ScenarioCommand::List => {
             for name in scenarios::builtin::names() {
                 let loaded = scenarios::check::load(name)?;
-                println!("{name:<20} {}", loaded.scenario.title);
+                outln!("{name:<20} {}", loaded.scenario.title)?;
             }
         }
         ScenarioCommand::Show { scenario } => match scenarios::builtin::source(&scenario) {
-            Some(text) => print!("{text}"),
+            Some(text) => out!("{text}")?,
             None => {
                 let loaded = scenarios::check::load(&scenario)?;
-                print!("{}", loaded.scenario.to_toml_string()?);
+                out!("{}", loaded.scenario.to_toml_string()?)?;
             }
         },
         ScenarioCommand::Check { scenarios: names } => {
@@ -49,7 +49,7 @@ pub fn run(command: ScenarioCommand) -> Result<()> {
                     Ok(l) => {
                         let tests = scenarios::engine::tests(&l.scenario).len();
                         let recognisers = scenarios::engine::expand(&l.scenario.recognisers).len();
-                        println!(
+                        outln!(
                             "{}: scenario {:?} is valid ({} recording{}, {tests} test{}, {recognisers} recogniser{}, {} seed{})",
                             l.source,
                             l.scenario.name,
@@ -59,7 +59,7 @@ pub fn run(command: ScenarioCommand) -> Result<()> {
                             plural(recognisers),
                             l.scenario.seeds.len(),
                             plural(l.scenario.seeds.len()),
-                        );
+                        )?;
                     }
                     Err(e) => {
                         bad += 1;
@@ -72,17 +72,17 @@ pub fn run(command: ScenarioCommand) -> Result<()> {
             }
         }
         ScenarioCommand::Schema => {
-            print!("{}", scenarios::schema_json());
+            out!("{}", scenarios::schema_json())?;
         }
         ScenarioCommand::Recognisers => {
             for m in scenarios::registry::METHODS {
-                println!(
+                outln!(
                     "{} ({}; reads {})",
                     m.name,
                     m.source,
                     m.sensor.map_or("nothing", |s| s.name())
-                );
-                println!("  defaults: {}", (m.default_parameters)());
+                )?;
+                outln!("  defaults: {}", (m.default_parameters)())?;
             }
         }
     }

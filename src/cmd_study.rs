@@ -121,10 +121,10 @@ fn run_loaded(loaded: Vec<Loaded>, out: &std::path::Path) -> Result<()> {
     );
     let (results, timings) = scenarios::study::run(&loaded, provenance, &progress)?;
     bar.finish_and_clear();
-    print_results(&results, &timings);
+    print_results(&results, &timings)?;
     let written = report::write(out, &results, &timings)
         .with_context(|| format!("writing the report into {}", out.display()))?;
-    println!(
+    outln!(
         "\nReport: {} ({} figures, {} tables; every number in {}, measured times in {}); {:.1} s in all",
         written.index.display(),
         written.figures.len(),
@@ -132,7 +132,7 @@ fn run_loaded(loaded: Vec<Loaded>, out: &std::path::Path) -> Result<()> {
         written.results.display(),
         written.timings.display(),
         timings.total_s
-    );
+    )?;
     Ok(())
 }
 
@@ -167,8 +167,8 @@ fn estimate_text(e: &Estimate) -> String {
     }
 }
 
-fn print_comparison(c: &Comparison) {
-    println!("\n{}", c.title);
+fn print_comparison(c: &Comparison) -> Result<()> {
+    outln!("\n{}", c.title)?;
     let width = c
         .rows
         .iter()
@@ -177,14 +177,14 @@ fn print_comparison(c: &Comparison) {
         .unwrap_or(0)
         .max(6);
     let cell = 28;
-    print!("{:<width$}", "");
+    out!("{:<width$}", "")?;
     for col in &c.columns {
         let col: String = col.chars().take(cell - 1).collect();
-        print!(" {col:>cell$}");
+        out!(" {col:>cell$}")?;
     }
-    println!();
+    outln!()?;
     for row in &c.rows {
-        print!("{:<width$}", row.label);
+        out!("{:<width$}", row.label)?;
         for i in 0..c.columns.len() {
             let ours = row.ours.get(i).cloned().flatten();
             let paper = row.paper.get(i).copied().flatten();
@@ -201,9 +201,9 @@ fn print_comparison(c: &Comparison) {
                 (None, Some(p)) => format!("- ({})", number(p)),
                 (None, None) => "-".into(),
             };
-            print!(" {text:>cell$}");
+            out!(" {text:>cell$}")?;
         }
-        println!();
+        outln!()?;
     }
     for a in &c.agreements {
         let verdict = match (a.tau, a.holds) {
@@ -212,21 +212,22 @@ fn print_comparison(c: &Comparison) {
             (None, Some(false)) => "does not hold".into(),
             (None, None) => "cannot be judged".into(),
         };
-        println!("  - {}: {verdict} ({})", a.claim, a.detail);
+        outln!("  - {}: {verdict} ({})", a.claim, a.detail)?;
     }
+    Ok(())
 }
 
-fn print_results(results: &StudyResults, timings: &StudyTimings) {
-    println!("ours ± half the 95 % interval over seeds, [chance level], (the paper's value)");
+fn print_results(results: &StudyResults, timings: &StudyTimings) -> Result<()> {
+    outln!("ours ± half the 95 % interval over seeds, [chance level], (the paper's value)")?;
     for c in &results.comparisons {
-        print_comparison(c);
+        print_comparison(c)?;
     }
     for c in &timings.comparisons {
-        print_comparison(c);
+        print_comparison(c)?;
     }
     // Scenarios that reproduce no paper: their own summary.
     for s in results.scenarios.iter().filter(|s| s.paper.is_none()) {
-        println!("\n{} ({})", s.title_or_name(), s.source);
+        outln!("\n{} ({})", s.title_or_name(), s.source)?;
         for x in &s.summary {
             let score = |k: &str| x.scores.get(k).map(estimate_text);
             let mut parts = Vec::new();
@@ -255,20 +256,22 @@ fn print_results(results: &StudyResults, timings: &StudyTimings) {
             if let Some(n) = score("responses_stored") {
                 parts.push(format!("N_R {n}"));
             }
-            println!("  {} / {}: {}", x.test, x.label, parts.join(", "));
+            outln!("  {} / {}: {}", x.test, x.label, parts.join(", "))?;
         }
     }
-    println!("\nWhere the time went (wall time; recording is part of it):");
+    outln!("\nWhere the time went (wall time; recording is part of it):")?;
     for ((name, s), (_, r)) in timings.scenarios.iter().zip(&timings.recording_s) {
-        println!(
+        outln!(
             "  {name:<26} {s:>7.1} s  (recording {r:.1} s, recognisers and scoring {:.1} s)",
             s - r
-        );
+        )?;
     }
-    println!(
+    outln!(
         "  recordings made {}, reused from the cache {}",
-        timings.recordings.0, timings.recordings.1
-    );
+        timings.recordings.0,
+        timings.recordings.1
+    )?;
+    Ok(())
 }
 
 trait TitleOrName {
@@ -332,24 +335,24 @@ pub fn bench(args: BenchArgs) -> Result<()> {
         let (_, timings) = scenarios::study::run(&loaded, provenance.clone(), &|_| {})?;
         let wall = started.elapsed().as_secs_f64();
         walls.push(wall);
-        println!(
+        outln!(
             "run {}: the built-in study in {wall:.1} s wall on {} threads ({:.2} of the 120 s figure)",
             run + 1,
             timings.threads,
             wall / 120.0
-        );
+        )?;
         for ((name, s), (_, r)) in timings.scenarios.iter().zip(&timings.recording_s) {
-            println!("  {name:<26} {s:>7.1} s  (recording {r:.1} s)");
+            outln!("  {name:<26} {s:>7.1} s  (recording {r:.1} s)")?;
         }
     }
     walls.sort_by(f64::total_cmp);
-    println!(
+    outln!(
         "median {:.1} s over {} run(s), range {:.1}-{:.1} s",
         walls[walls.len() / 2],
         walls.len(),
         walls[0],
         walls[walls.len() - 1]
-    );
+    )?;
     Ok(())
 }
 
@@ -392,10 +395,10 @@ feature = [
 fn bench_sweep(args: &BenchArgs) -> Result<()> {
     let loaded = scenarios::check::load_str(BENCH_SWEEP, "the benchmark sweep", None)?;
     let plan = scenarios::sweep::plan(&loaded)?;
-    println!(
+    outln!(
         "a Werner sweep of {} points (5 map sizes x 5 dissimilarities x 4 feature sets x 5 seeds)",
         plan.points.len()
-    );
+    )?;
     let dir = std::env::temp_dir().join(format!("placebench-bench-sweep-{}", std::process::id()));
     std::fs::create_dir_all(&dir)?;
     for run in 0..args.runs.max(1) {
@@ -409,7 +412,7 @@ fn bench_sweep(args: &BenchArgs) -> Result<()> {
             let o = pool.install(|| {
                 scenarios::sweep::run(&plan, &mut db, scenarios::sweep::Shard::WHOLE, &|_| {})
             })?;
-            println!(
+            outln!(
                 "run {} with {jobs} job(s): {} points in {:.1} s wall, {:.1} points/s; SQLite writes {:.3} s, {:.2} % of the wall time; rows prepared on the workers (results to JSON) {:.3} s, {:.2} % of the workers' time",
                 run + 1,
                 o.ran,
@@ -419,7 +422,7 @@ fn bench_sweep(args: &BenchArgs) -> Result<()> {
                 100.0 * o.sqlite_s / o.wall_s,
                 o.prepare_s,
                 100.0 * o.prepare_s / (o.wall_s * jobs as f64)
-            );
+            )?;
         }
     }
     let _ = std::fs::remove_dir_all(&dir);

@@ -45,7 +45,7 @@ pub fn sweep(args: SweepArgs) -> Result<()> {
     };
     if args.dry_run {
         for p in &plan.points[shard.range(plan.points.len())] {
-            println!("{}", p.id);
+            outln!("{}", p.id)?;
         }
         return Ok(());
     }
@@ -78,7 +78,7 @@ pub fn sweep(args: SweepArgs) -> Result<()> {
         eprintln!("  [{n}] {}", p.id);
     };
     let outcome = pool.install(|| sweep::run(&plan, &mut db, shard, &progress))?;
-    println!(
+    outln!(
         "{} point(s) run, {} already in {} (skipped), {} in this shard of {}; {:.1} s wall, {:.2} points/s; SQLite writes {:.3} s ({:.2} % of the wall time)",
         outcome.ran,
         outcome.skipped,
@@ -89,7 +89,7 @@ pub fn sweep(args: SweepArgs) -> Result<()> {
         outcome.ran as f64 / outcome.wall_s.max(1e-9),
         outcome.sqlite_s,
         100.0 * outcome.sqlite_s / outcome.wall_s.max(1e-9)
-    );
+    )?;
     Ok(())
 }
 
@@ -113,14 +113,14 @@ pub fn merge(args: MergeArgs) -> Result<()> {
         );
     }
     let merged = scenarios::db::merge(&args.inputs, &args.out)?;
-    println!(
+    outln!(
         "{}: {} point(s) of {} scenario(s) from {} database(s); {} duplicate(s) with identical results kept once",
         args.out.display(),
         merged.points,
         merged.scenarios,
         args.inputs.len(),
         merged.duplicates
-    );
+    )?;
     Ok(())
 }
 
@@ -179,12 +179,12 @@ pub fn report(args: ReportArgs) -> Result<()> {
     };
     let written = report::write(&args.out, &study, &study_timings)
         .with_context(|| format!("writing the report into {}", args.out.display()))?;
-    println!(
+    outln!(
         "Report of {} ({} scenario result(s), {} figures): {}",
         args.db.display(),
         study.scenarios.len(),
         written.figures.len(),
         written.index.display()
-    );
+    )?;
     Ok(())
 }

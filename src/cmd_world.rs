@@ -106,9 +106,9 @@ pub fn run(command: WorldCommand) -> Result<()> {
         WorldCommand::Check { world } => check(&world),
         WorldCommand::Schema { config } => {
             if config {
-                print!("{}", sim::config::schema_json());
+                out!("{}", sim::config::schema_json())?;
             } else {
-                print!("{}", worlds::schema::world_schema_json());
+                out!("{}", worlds::schema::world_schema_json())?;
             }
             Ok(())
         }
@@ -185,10 +185,10 @@ fn list() -> Result<()> {
         .unwrap_or(0);
     for name in builtin::names() {
         let description = builtin::describe(name).unwrap_or_default();
-        println!("{name:width$}  {description}");
+        outln!("{name:width$}  {description}")?;
     }
     for (name, description) in GENERATORS {
-        println!("{name:width$}  {description}");
+        outln!("{name:width$}  {description}")?;
     }
     Ok(())
 }
@@ -234,12 +234,13 @@ fn check(name_or_path: &str) -> Result<()> {
     let lines = drive_every_route(&resolved.world).map_err(|e| {
         anyhow::anyhow!("world {:?} ({}): {e}", resolved.world.name, resolved.source)
     })?;
-    println!(
+    outln!(
         "{}: world {:?} is valid",
-        resolved.source, resolved.world.name
-    );
+        resolved.source,
+        resolved.world.name
+    )?;
     for line in lines {
-        println!("  {line}");
+        outln!("  {line}")?;
     }
     Ok(())
 }
@@ -247,9 +248,9 @@ fn check(name_or_path: &str) -> Result<()> {
 /// `world show`.
 fn show(name_or_path: &str) -> Result<()> {
     let Resolved { world, source } = resolve_valid(name_or_path)?;
-    println!("{} ({source})", world.name);
+    outln!("{} ({source})", world.name)?;
     if !world.description.is_empty() {
-        println!("  {}", world.description);
+        outln!("  {}", world.description)?;
     }
     let corners = world
         .walls
@@ -257,7 +258,7 @@ fn show(name_or_path: &str) -> Result<()> {
         .flat_map(|w| w.points.iter().copied())
         .chain(world.rooms.iter().flat_map(|r| r.polygon.iter().copied()));
     if let Some((lo, hi)) = bounding_box(corners) {
-        println!(
+        outln!(
             "size: {:.2} x {:.2} m (x {:.2} .. {:.2}, y {:.2} .. {:.2})",
             hi[0] - lo[0],
             hi[1] - lo[1],
@@ -265,9 +266,9 @@ fn show(name_or_path: &str) -> Result<()> {
             hi[0],
             lo[1],
             hi[1]
-        );
+        )?;
     }
-    println!(
+    outln!(
         "contents: {} walls, {} doors, {} furniture, {} materials, {} lights, {} people",
         world.walls.len(),
         world.doors.len(),
@@ -275,10 +276,10 @@ fn show(name_or_path: &str) -> Result<()> {
         world.materials.len(),
         world.lights.len(),
         world.people.len()
-    );
+    )?;
 
     let links = adjacency(&world);
-    println!("rooms ({}):", world.rooms.len());
+    outln!("rooms ({}):", world.rooms.len())?;
     let width = world.rooms.iter().map(|r| r.name.len()).max().unwrap_or(0);
     for (i, room) in world.rooms.iter().enumerate() {
         let neighbours: Vec<&str> = links
@@ -286,7 +287,7 @@ fn show(name_or_path: &str) -> Result<()> {
             .into_iter()
             .map(|n| world.rooms[n].name.as_str())
             .collect();
-        println!(
+        outln!(
             "  {:width$}  {:7.1} m²  floor {:<16} next to: {}",
             room.name,
             signed_area(&room.polygon).abs(),
@@ -296,25 +297,28 @@ fn show(name_or_path: &str) -> Result<()> {
             } else {
                 neighbours.join(", ")
             }
-        );
+        )?;
     }
-    println!("adjacency ({} links):", links.links.len());
+    outln!("adjacency ({} links):", links.links.len())?;
     for link in &links.links {
         let via = match &link.via {
             Connection::Door(name) => format!("door {name:?}"),
             Connection::Opening(length) => format!("opening {length:.2} m"),
         };
-        println!(
+        outln!(
             "  {} -- {}  via {via}",
-            world.rooms[link.a].name, world.rooms[link.b].name
-        );
+            world.rooms[link.a].name,
+            world.rooms[link.b].name
+        )?;
     }
 
-    println!(
+    outln!(
         "location grid: origin [{:.2}, {:.2}], cells of {} m",
-        world.grid.origin[0], world.grid.origin[1], world.grid.cell_size
-    );
-    println!("routes ({}):", world.routes.len());
+        world.grid.origin[0],
+        world.grid.origin[1],
+        world.grid.cell_size
+    )?;
+    outln!("routes ({}):", world.routes.len())?;
     for route in &world.routes {
         let kind = match route {
             Route::WallFollow { side, distance, .. } => {
@@ -328,21 +332,21 @@ fn show(name_or_path: &str) -> Result<()> {
         };
         let lap =
             trace(&world, route).with_context(|| format!("tracing route {:?}", route.name()))?;
-        println!(
+        outln!(
             "  {}: {kind}; {:.1} m a lap, {} lap(s), {:.1} m in all",
             route.name(),
             lap.lap_length,
             lap.laps,
             lap.total_length()
-        );
+        )?;
         let rooms: Vec<&str> = rooms_along(&world, &lap.path)
             .into_iter()
             .map(|r| world.rooms[r].name.as_str())
             .collect();
-        println!("    rooms passed ({}): {}", rooms.len(), rooms.join(", "));
+        outln!("    rooms passed ({}): {}", rooms.len(), rooms.join(", "))?;
         let cells = cells_along(&world.grid, &lap.path);
         let list: Vec<String> = cells.iter().map(|(c, r)| format!("({c},{r})")).collect();
-        println!("    location cells ({}): {}", cells.len(), list.join(" "));
+        outln!("    location cells ({}): {}", cells.len(), list.join(" "))?;
     }
     Ok(())
 }
@@ -384,12 +388,12 @@ fn render(
     let png = worlds::render::render_png(&world, &options)
         .with_context(|| format!("drawing {source}"))?;
     write_atomically(out, &png)?;
-    println!(
+    outln!(
         "{}: wrote the plan of {:?} to {}",
         source,
         world.name,
         out.display()
-    );
+    )?;
     Ok(())
 }
 
@@ -508,7 +512,7 @@ fn generate(generator: GenerateCommand) -> Result<()> {
         ),
     };
     write_atomically(&out, text.as_bytes())?;
-    println!("wrote {:?} to {}", world.name, out.display());
+    outln!("wrote {:?} to {}", world.name, out.display())?;
     Ok(())
 }
 

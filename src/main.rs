@@ -3,6 +3,26 @@
 
 #![forbid(unsafe_code)]
 
+/// `print!` that returns the write's error instead of panicking, and
+/// writes nothing, without error, once the reader of standard output has
+/// gone (a broken pipe: `placebench world show NAME | head`): the command
+/// finishes its work (a report is still written) and ends with status 0,
+/// as `ls | head` does. Use as `out!(...)?`.
+macro_rules! out {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        $crate::stdout_result(write!(std::io::stdout().lock(), $($arg)*))
+    }};
+}
+
+/// `println!` as [`out!`] is `print!`. Use as `outln!(...)?`.
+macro_rules! outln {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        $crate::stdout_result(writeln!(std::io::stdout().lock(), $($arg)*))
+    }};
+}
+
 mod cmd_data;
 mod cmd_scenario;
 mod cmd_simulate;
@@ -12,7 +32,17 @@ mod cmd_world;
 
 use std::process::ExitCode;
 
+use anyhow::Context as _;
 use clap::{Parser, Subcommand};
+
+/// The result of a write to standard output: a broken pipe (its reader
+/// has gone) is no error, anything else is.
+fn stdout_result(result: std::io::Result<()>) -> anyhow::Result<()> {
+    match result {
+        Err(error) if error.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+        other => other.context("writing to standard output"),
+    }
+}
 
 /// A testbed for appearance-based place recognition.
 #[derive(Parser, Debug)]

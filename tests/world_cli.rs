@@ -116,3 +116,42 @@ fn schema_command_prints_the_checked_in_schema() {
     .unwrap();
     assert_eq!(stdout(&output), checked_in);
 }
+
+/// Run placebench with its standard output a pipe whose reader is already
+/// closed, as `placebench ... | head` leaves it once `head` has its lines.
+fn placebench_into_closed_pipe(args: &[&str]) -> Output {
+    let (reader, writer) = std::io::pipe().expect("a pipe");
+    drop(reader);
+    Command::new(env!("CARGO_BIN_EXE_placebench"))
+        .args(args)
+        .stdout(writer)
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("the placebench binary runs")
+        .wait_with_output()
+        .expect("placebench ends")
+}
+
+#[test]
+fn a_closed_stdout_ends_every_printing_command_quietly() {
+    // `placebench world show NAME | head` panicked on the broken pipe.
+    for args in [
+        &["world", "show", "ulrich-apartment"][..],
+        &["world", "list"],
+        &["world", "schema"],
+        &["world", "check", "ulrich-apartment"],
+        &["scenario", "list"],
+        &["scenario", "show", "ulrich-office"],
+        &["scenario", "recognisers"],
+        &["scenario", "schema"],
+    ] {
+        let output = placebench_into_closed_pipe(args);
+        let err = stderr(&output);
+        assert!(
+            output.status.success() && err.is_empty(),
+            "placebench {} into a closed pipe: {}\n{err}",
+            args.join(" "),
+            output.status
+        );
+    }
+}
