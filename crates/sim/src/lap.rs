@@ -342,6 +342,14 @@ mod tests {
         Ok(closed)
     }
 
+    /// Laps closed along `points` by a fresh tracker of
+    /// [`rectangle_plan`] starting at the origin heading east.
+    fn round_rectangle(points: &[[f64; 2]]) -> Result<Vec<f64>, SimError> {
+        let config = RobotConfig::default();
+        let mut tracker = LapTracker::new(rectangle_plan(), Pose2::new(0.0, 0.0, 0.0), &config);
+        drive(&mut tracker, points, &mut 0.0)
+    }
+
     #[test]
     fn a_lap_closes_after_every_checkpoint_and_not_on_an_early_return() {
         let config = RobotConfig::default();
@@ -395,72 +403,52 @@ mod tests {
 
     #[test]
     fn a_lap_may_begin_at_any_checkpoint_and_go_round_in_order() {
-        let config = RobotConfig::default();
-        let mut tracker = LapTracker::new(rectangle_plan(), Pose2::new(0.0, 0.0, 0.0), &config);
-        let mut travelled = 0.0;
         // First 1 m north to the last checkpoint (0, 1) and back (not yet
         // away from the start: nothing counts), then round: one lap of
         // 1 + 1 + 12 + 0.01 m.
-        let laps = drive(
-            &mut tracker,
-            &[
-                [0.0, 0.0],
-                [0.0, 1.0],
-                [0.0, 0.0],
-                [4.0, 0.0],
-                [4.0, 2.0],
-                [0.0, 2.0],
-                [0.0, 0.0],
-                [0.5, 0.0],
-            ],
-            &mut travelled,
-        )
+        let laps = round_rectangle(&[
+            [0.0, 0.0],
+            [0.0, 1.0],
+            [0.0, 0.0],
+            [4.0, 0.0],
+            [4.0, 2.0],
+            [0.0, 2.0],
+            [0.0, 0.0],
+            [0.5, 0.0],
+        ])
         .unwrap();
         assert_eq!(laps.len(), 1, "{laps:?}");
         assert!((laps[0] - 14.01).abs() < 0.02, "{laps:?}");
         // Going round the other way passes them out of order: no lap.
-        let mut tracker = LapTracker::new(rectangle_plan(), Pose2::new(0.0, 0.0, 0.0), &config);
-        let mut travelled = 0.0;
-        let laps = drive(
-            &mut tracker,
-            &[
-                [0.0, 0.0],
-                [0.0, 2.0],
-                [4.0, 2.0],
-                [4.0, 0.0],
-                [0.0, 0.0],
-                [0.0, 0.5],
-            ],
-            &mut travelled,
-        )
+        let laps = round_rectangle(&[
+            [0.0, 0.0],
+            [0.0, 2.0],
+            [4.0, 2.0],
+            [4.0, 0.0],
+            [0.0, 0.0],
+            [0.0, 0.5],
+        ])
         .unwrap();
         assert_eq!(laps, Vec::<f64>::new());
     }
 
     #[test]
     fn a_lap_far_longer_than_planned_names_the_checkpoint_missed() {
-        let config = RobotConfig::default();
-        let mut tracker = LapTracker::new(rectangle_plan(), Pose2::new(0.0, 0.0, 0.0), &config);
-        let mut travelled = 0.0;
         // Along the south side to (4, 0), then back and forth there: the
         // checkpoint 1 m up the east side (5 m along) is never reached.
         // 12 x 1.2 + 2 = 16.4 m is the longest a lap may be.
-        let error = drive(
-            &mut tracker,
-            &[
-                [0.0, 0.0],
-                [4.0, 0.0],
-                [2.0, 0.0],
-                [4.0, 0.0],
-                [2.0, 0.0],
-                [4.0, 0.0],
-                [2.0, 0.0],
-                [4.0, 0.0],
-                [2.0, 0.0],
-                [4.0, 0.0],
-            ],
-            &mut travelled,
-        )
+        let error = round_rectangle(&[
+            [0.0, 0.0],
+            [4.0, 0.0],
+            [2.0, 0.0],
+            [4.0, 0.0],
+            [2.0, 0.0],
+            [4.0, 0.0],
+            [2.0, 0.0],
+            [4.0, 0.0],
+            [2.0, 0.0],
+            [4.0, 0.0],
+        ])
         .unwrap_err();
         match error {
             SimError::LapOffPlan(off) => {

@@ -1025,25 +1025,29 @@ fn scan_rows(
     Ok(())
 }
 
-fn read_sonar(
+/// The table `name` of one sensor's rows (`sensor`: `sonar` or `laser`),
+/// if the dataset has it: refused when missing though `required` (the
+/// manifest says every frame has a `sensor` scan), or present with rows
+/// though the manifest says every frame has none (`rows` is
+/// `Rows::Each(0)`).
+fn sensor_table(
     files: &dyn DatasetFiles,
-    frames: &mut [Frame],
+    name: &str,
+    columns: &[&str],
     rows: Rows,
-    manifest: bool,
-) -> Result<(), DatasetError> {
-    let table = Table::read(
-        files,
-        "sonar.csv",
-        &["frame", "reading", "bearing", "range", "max_range"],
-    )?;
-    let Some(table) = table else {
-        if manifest && rows != Rows::Each(0) && rows != Rows::Unknown {
+    required: bool,
+    sensor: &str,
+) -> Result<Option<Table>, DatasetError> {
+    let Some(table) = Table::read(files, name, columns)? else {
+        if required {
             return Err(DatasetError::Missing {
-                file: files.describe("sonar.csv"),
-                context: Some("manifest.json says every frame has a sonar scan".into()),
+                file: files.describe(name),
+                context: Some(format!(
+                    "manifest.json says every frame has a {sensor} scan"
+                )),
             });
         }
-        return Ok(());
+        return Ok(None);
     };
     if rows == Rows::Each(0)
         && let Some((line, _)) = table.rows.first()
@@ -1051,9 +1055,30 @@ fn read_sonar(
         return Err(DatasetError::Csv {
             file: table.file.clone(),
             line: *line,
-            message: "has rows, but manifest.json says the dataset has no sonar".into(),
+            message: format!("has rows, but manifest.json says the dataset has no {sensor}"),
         });
     }
+    Ok(Some(table))
+}
+
+fn read_sonar(
+    files: &dyn DatasetFiles,
+    frames: &mut [Frame],
+    rows: Rows,
+    manifest: bool,
+) -> Result<(), DatasetError> {
+    let required = manifest && rows != Rows::Each(0) && rows != Rows::Unknown;
+    let Some(table) = sensor_table(
+        files,
+        "sonar.csv",
+        &["frame", "reading", "bearing", "range", "max_range"],
+        rows,
+        required,
+        "sonar",
+    )?
+    else {
+        return Ok(());
+    };
     let n = frames.len();
     scan_rows(&table, n, "reading", rows, "sonar", |f, line, record| {
         let max_range = table.within(
@@ -1104,7 +1129,7 @@ fn read_laser(
     rows: Rows,
     required: bool,
 ) -> Result<(), DatasetError> {
-    let table = Table::read(
+    let Some(table) = sensor_table(
         files,
         "laser.csv",
         &[
@@ -1114,25 +1139,13 @@ fn read_laser(
             "range",
             "max_range",
         ],
-    )?;
-    let Some(table) = table else {
-        if required {
-            return Err(DatasetError::Missing {
-                file: files.describe("laser.csv"),
-                context: Some("manifest.json says every frame has a laser scan".into()),
-            });
-        }
+        rows,
+        required,
+        "laser",
+    )?
+    else {
         return Ok(());
     };
-    if rows == Rows::Each(0)
-        && let Some((line, _)) = table.rows.first()
-    {
-        return Err(DatasetError::Csv {
-            file: table.file.clone(),
-            line: *line,
-            message: "has rows, but manifest.json says the dataset has no laser".into(),
-        });
-    }
     let n = frames.len();
     // `beam` numbers the rows when the table has it; else they count in order.
     let index = if table.columns.contains_key("beam") {
