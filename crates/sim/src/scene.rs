@@ -19,7 +19,14 @@
 //! - Door frames and skirting are not in the scene: they stand out 1.5–2
 //!   cm from a wall's face, far less than the room the robot keeps.
 //! - People: kinematic bodies (upright cylinders) moved each step to where
-//!   [`WorldState::people`] puts them.
+//!   [`WorldState::people`] puts them. They never push the robot (their
+//!   solver groups are empty): a scripted person walks its path whatever
+//!   the robot does, so one overtaking the robot from behind, which a real
+//!   pedestrian would step round, would otherwise shove it off its route
+//!   with a kinematic body's unbounded force (it shoved `ulrich-office`'s
+//!   `corridor-follow` drive past the lab door the trace enters). The robot
+//!   still stops for anyone ahead ([`Scene::ahead_clearance`], the robot
+//!   module's "People"), and the sensors see people as before.
 //! - The robot: a dynamic upright cylinder (a Nomad 200 is 0.27 m in
 //!   radius) that may only translate in the plan and turn about z, driven by
 //!   setting its velocity each step, so contacts stop it at anything solid.
@@ -285,7 +292,9 @@ impl Scene {
                     at[1] as f32,
                     (person.height / 2.0) as f32,
                 )),
-                upright_cylinder(person.radius, person.height),
+                // Seen by every query, pushing nothing (module docs).
+                upright_cylinder(person.radius, person.height)
+                    .solver_groups(InteractionGroups::none()),
             );
             if !initial.people_present[p]
                 && let Some(body) = physics.bodies.get_mut(handle)
@@ -549,5 +558,57 @@ mod tests {
         assert_eq!(pieces, vec![(0.0, 2.0), (3.0, 6.0), (7.5, 10.0)]);
         // A door at the very start leaves one piece.
         assert_eq!(cut_gaps(4.0, vec![(0.0, 1.0)]), vec![(1.0, 4.0)]);
+    }
+
+    #[test]
+    fn a_person_walking_into_the_standing_robot_does_not_shove_it() {
+        // A person walks along y = 2 through the robot, which stands still
+        // at (3, 2.1): the person's path overlaps the robot's body for a
+        // second. Before people's solver groups were emptied, the kinematic
+        // person pushed the robot 0.95 m away.
+        let world = worlds::World::from_toml_str(
+            r##"
+            name = "overtake"
+            [[materials]]
+            name = "paint"
+            colour = "#c8c8b4"
+            [[walls]]
+            points = [[0, 0], [8, 0], [8, 4], [0, 4]]
+            closed = true
+            material = "paint"
+            [[rooms]]
+            name = "room"
+            polygon = [[0, 0], [8, 0], [8, 4], [0, 4]]
+            floor = "paint"
+            ceiling = "paint"
+            [[people]]
+            name = "walker"
+            path = [[1, 2], [7, 2]]
+            speed = 1.2
+            clothing = "#2e6e3e"
+            [[routes]]
+            kind = "waypoints"
+            name = "stay"
+            points = [[3, 2.1], [5, 2.1]]
+            "##,
+            "overtake.toml",
+        )
+        .expect("parses");
+        let plan = world.valid_plan().expect("valid");
+        let start = Pose2::new(3.0, 2.1, 0.0);
+        let mut scene = Scene::new(&world, &plan, &RobotBody::default(), start).expect("builds");
+        for step in 0..100 {
+            scene.apply_state(&world, &WorldState::at(&world, step as f64 * scene.dt()));
+            scene.drive(0.0, 0.0);
+            scene.step();
+        }
+        let pose = scene.robot_pose();
+        let moved = (pose.x - start.x).hypot(pose.y - start.y);
+        assert!(
+            moved < 1e-3,
+            "the robot moved {moved} m to ({}, {})",
+            pose.x,
+            pose.y
+        );
     }
 }

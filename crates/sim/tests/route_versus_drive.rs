@@ -22,8 +22,8 @@ use worlds::{Route, World};
 /// How far a driven lap's length may be from the traced one, as a
 /// fraction: the follower's controller corrects its distance from the wall
 /// as it goes, and it turns outside corners wider than the trace's arcs and
-/// cuts inside ones. Measured on these worlds: every driven lap 0.1 % to
-/// 1.0 % longer than its trace (each lap's ratio is printed with
+/// cuts inside ones. Measured on these worlds: every driven lap 2.4 % to
+/// 4.7 % longer than its trace (each lap's ratio is printed with
 /// `--nocapture`).
 const TOLERANCE: f64 = 0.05;
 
@@ -98,22 +98,15 @@ fn a_round_room_off_a_door_is_traced_and_driven_alike() {
     agrees(&world).unwrap();
 }
 
-/// Built-in routes that cannot be driven on today's main, whatever the
-/// plan: `ulrich-office`'s second route, `corridor-follow`, gets the robot
-/// stuck at (14.5, 8.3) m after 60 s (`placebench world check ulrich-office`
-/// says so, before and after the one plan). Left out here until the world
-/// is mended; the world's first route is compared.
-const STUCK_ON_MAIN: [(&str, &str); 1] = [("ulrich-office", "corridor-follow")];
-
 #[test]
 fn built_in_worlds_are_traced_and_driven_alike() {
     let failures: Vec<String> = worlds::builtin::names()
         .par_iter()
         .filter_map(|name| {
-            let mut world = worlds::builtin::get(name).expect("built in");
-            world
-                .routes
-                .retain(|r| !STUCK_ON_MAIN.contains(&(*name, r.name())));
+            // Every route: `ulrich-office`'s `corridor-follow` was left out
+            // while a person overtaking the robot shoved it off its route
+            // (sim's scene docs, "People").
+            let world = worlds::builtin::get(name).expect("built in");
             agrees(&world).err()
         })
         .collect();
