@@ -41,6 +41,9 @@
 //! A plan is built from a world whose numbers are sound; [`Plan::new`]
 //! reports the placement errors [`crate::World::validate`] reports (it runs
 //! this same code), so a valid world always has a plan.
+//! [`crate::World::valid_plan`] is the gate the simulator uses: the plan of
+//! a world that passed validation's building checks, after which no stage
+//! checks a size or a placement again.
 
 use crate::error::ValidationError;
 use crate::geometry::{distance, dot, scale, sub};
