@@ -173,12 +173,12 @@ fn generate_names_a_bad_parameter() {
     }
 }
 
-/// A world file that validates but whose route the robot cannot drive as
-/// planned: a 1.1 m doorway in a 0.15 m wall, which the plan's trace (0.5 m
-/// from the walls) passes by (it enters doorways wider than twice its
-/// distance plus the wall's thickness, 1.15 m) and the robot, which bridges
-/// only gaps narrower than twice its distance, turns into: the lap leaves
-/// its plan.
+/// A world file that validates but whose route the robot cannot drive: a
+/// person stands (walking a 1 cm path at 1 cm/s) against the wall the
+/// robot follows, and the robot, giving way, makes no progress (stuck).
+/// (Until the one doorway rule of `worlds::plan::Doorway::passed_by`, a
+/// doorway between twice the following distance and that plus the wall's
+/// thickness wide did this; now the follower and the trace agree there.)
 fn stuck_world(dir: &std::path::Path) -> PathBuf {
     let path = dir.join("narrow.toml");
     std::fs::write(
@@ -193,25 +193,17 @@ points = [[0, 0], [12, 0], [12, 4], [0, 4]]
 closed = true
 thickness = 0.15
 material = "paint"
-[[walls]]
-points = [[6, 0], [6, 4]]
-thickness = 0.15
-material = "paint"
-[[doors]]
-name = "gap"
-centre = [6, 2]
-width = 1.1
-material = "paint"
 [[rooms]]
-name = "west"
-polygon = [[0, 0], [6, 0], [6, 4], [0, 4]]
+name = "hall"
+polygon = [[0, 0], [12, 0], [12, 4], [0, 4]]
 floor = "paint"
 ceiling = "paint"
-[[rooms]]
-name = "east"
-polygon = [[6, 0], [12, 0], [12, 4], [6, 4]]
-floor = "paint"
-ceiling = "paint"
+[[people]]
+name = "guard"
+path = [[6.0, 0.6], [6.0, 0.61]]
+looped = false
+speed = 0.01
+clothing = "#b83b3b"
 [[routes]]
 kind = "wall_follow"
 name = "lap"
