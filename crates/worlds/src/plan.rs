@@ -119,6 +119,10 @@ pub struct Doorway {
     pub half_thickness: f64,
 }
 
+/// How much narrower than the doorway rule's threshold a doorway must be
+/// to be passed by, in metres (see [`Doorway::passed_by`]).
+pub const DOORWAY_TOLERANCE: f64 = 1e-9;
+
 impl Doorway {
     /// The doorway's width, in metres (`end − start`).
     pub fn width(&self) -> f64 {
@@ -128,9 +132,13 @@ impl Doorway {
     /// The doorway rule (module docs): whether a wall follower keeping
     /// `distance` metres from the nearest surface passes this doorway by
     /// when its door is open, rather than entering it: when the doorway is
-    /// narrower than `2 distance` plus the wall's thickness.
+    /// narrower than `2 distance` plus the wall's thickness. A doorway as
+    /// wide as that to within a nanometre is entered: its width is the
+    /// difference of two rounded positions along the wall, so "as wide as"
+    /// must not depend on where along the wall the door stands (a 1.2 m
+    /// door centred 5.5 m along measures 1.1999999999999993 m).
     pub fn passed_by(&self, distance: f64) -> bool {
-        self.width() < 2.0 * (distance + self.half_thickness)
+        self.width() < 2.0 * (distance + self.half_thickness) - DOORWAY_TOLERANCE
     }
 }
 
