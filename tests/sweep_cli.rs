@@ -115,7 +115,17 @@ fn a_sweep_killed_at_random_moments_resumes_to_the_uninterrupted_rows() {
             .stderr(std::process::Stdio::null())
             .spawn()
             .expect("spawned");
-        let wait_ms = 100 + next() % 900;
+        // Wait until this run has stored a point of its own (however
+        // loaded the machine), then kill it a random moment later.
+        let before = if db.exists() { rows(&db).len() } else { 0 };
+        let started = std::time::Instant::now();
+        while child.try_wait().expect("waitable").is_none()
+            && started.elapsed() < std::time::Duration::from_secs(120)
+            && !(db.exists() && rows(&db).len() > before)
+        {
+            std::thread::sleep(std::time::Duration::from_millis(20));
+        }
+        let wait_ms = next() % 400;
         std::thread::sleep(std::time::Duration::from_millis(wait_ms));
         if child.try_wait().expect("waitable").is_none() {
             // SIGKILL: no handler runs, nothing is flushed.
