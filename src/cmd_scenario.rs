@@ -45,8 +45,21 @@ pub fn run(command: ScenarioCommand) -> Result<()> {
         ScenarioCommand::Check { scenarios: names } => {
             let mut bad = 0;
             for name in &names {
-                match scenarios::check::load(name) {
-                    Ok(l) => {
+                // A sweep is checked as `sweep` runs it: every assignment of
+                // its grid applied and checked, each error named by its
+                // assignment.
+                let checked = scenarios::check::load(name).and_then(|l| {
+                    if l.scenario.sweep.is_empty() {
+                        Ok((l, None))
+                    } else {
+                        let plan = scenarios::sweep::plan(&l)?;
+                        let points = plan.points.len();
+                        let assignments = plan.assignments.len();
+                        Ok((l, Some((assignments, points))))
+                    }
+                });
+                match checked {
+                    Ok((l, swept)) => {
                         let tests = scenarios::engine::tests(&l.scenario).len();
                         let recognisers = scenarios::engine::expand(&l.scenario.recognisers).len();
                         println!(
@@ -60,6 +73,13 @@ pub fn run(command: ScenarioCommand) -> Result<()> {
                             l.scenario.seeds.len(),
                             plural(l.scenario.seeds.len()),
                         );
+                        if let Some((assignments, points)) = swept {
+                            println!(
+                                "  its sweep: {assignments} assignment{} of the grid, each valid; {points} point{} to run",
+                                plural(assignments),
+                                plural(points)
+                            );
+                        }
                     }
                     Err(e) => {
                         bad += 1;

@@ -318,6 +318,31 @@ fn a_bad_shard_and_a_bad_sweep_path_are_named() {
         message.contains("\"lapz\"") && message.contains("sweep"),
         "{message}"
     );
+    // A value that is wrong for one assignment only: `scenario check`
+    // finds it as `sweep` would, naming the assignment and the value.
+    let one_bad = dir.join("one-bad.toml");
+    std::fs::write(
+        &one_bad,
+        text_of.replace(
+            "range_noise_sigma\" = [0.0, 0.05]",
+            "range_noise_sigma\" = [0.0, -0.5]",
+        ),
+    )
+    .expect("written");
+    let output = placebench(&["scenario", "check", text(&one_bad)], &[]);
+    let message = String::from_utf8_lossy(&output.stderr);
+    assert!(!output.status.success());
+    assert!(
+        message.contains("sweep [recordings.laps.sensor_settings.sonar.range_noise_sigma=-0.5]")
+            && message.contains("-0.5 is outside"),
+        "{message}"
+    );
+    let output = placebench(&["scenario", "check", SCENARIO], &[]);
+    assert!(output.status.success());
+    assert!(
+        String::from_utf8_lossy(&output.stdout)
+            .contains("2 assignments of the grid, each valid; 24 points")
+    );
 }
 
 #[test]
