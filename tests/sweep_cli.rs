@@ -115,7 +115,17 @@ fn a_sweep_killed_at_random_moments_resumes_to_the_uninterrupted_rows() {
             .stderr(std::process::Stdio::null())
             .spawn()
             .expect("spawned");
-        let wait_ms = 100 + next() % 900;
+        // Wait until this run has stored a point of its own (however
+        // loaded the machine), then kill it a random moment later.
+        let before = if db.exists() { rows(&db).len() } else { 0 };
+        let started = std::time::Instant::now();
+        while child.try_wait().expect("waitable").is_none()
+            && started.elapsed() < std::time::Duration::from_secs(120)
+            && !(db.exists() && rows(&db).len() > before)
+        {
+            std::thread::sleep(std::time::Duration::from_millis(20));
+        }
+        let wait_ms = next() % 400;
         std::thread::sleep(std::time::Duration::from_millis(wait_ms));
         if child.try_wait().expect("waitable").is_none() {
             // SIGKILL: no handler runs, nothing is flushed.
@@ -307,6 +317,31 @@ fn a_bad_shard_and_a_bad_sweep_path_are_named() {
     assert!(
         message.contains("\"lapz\"") && message.contains("sweep"),
         "{message}"
+    );
+    // A value that is wrong for one assignment only: `scenario check`
+    // finds it as `sweep` would, naming the assignment and the value.
+    let one_bad = dir.join("one-bad.toml");
+    std::fs::write(
+        &one_bad,
+        text_of.replace(
+            "range_noise_sigma\" = [0.0, 0.05]",
+            "range_noise_sigma\" = [0.0, -0.5]",
+        ),
+    )
+    .expect("written");
+    let output = placebench(&["scenario", "check", text(&one_bad)], &[]);
+    let message = String::from_utf8_lossy(&output.stderr);
+    assert!(!output.status.success());
+    assert!(
+        message.contains("sweep [recordings.laps.sensor_settings.sonar.range_noise_sigma=-0.5]")
+            && message.contains("-0.5 is outside"),
+        "{message}"
+    );
+    let output = placebench(&["scenario", "check", SCENARIO], &[]);
+    assert!(output.status.success());
+    assert!(
+        String::from_utf8_lossy(&output.stdout)
+            .contains("2 assignments of the grid, each valid; 24 points")
     );
 }
 
