@@ -2,11 +2,11 @@
 //!
 //! - Walls: each straight piece of a wall polyline becomes a fixed cuboid
 //!   of the wall's thickness and height, extended by half the thickness at
-//!   its polyline's corners, with the doorways set in it cut out. The
-//!   pieces and where each doorway cuts them are the world's
+//!   the plan's joints (its polyline's corners, and its ends on another
+//!   wall's vertex), with the doorways set in it cut out. The pieces, their
+//!   joints and where each doorway cuts them are the world's
 //!   [`worlds::plan::Plan`], the one the route tracer, the sensors' ray-cast
-//!   geometry and the floor-plan picture use; of the plan's joints, only a
-//!   wall's own corners are extended so far (see `Scene::new`).
+//!   geometry and the floor-plan picture use.
 //! - Doors: each doorway gets a door-leaf cuboid filling the gap, enabled
 //!   while the door is closed and disabled while it is open (as
 //!   [`WorldState::doors_open`] says); for a wall-following drive, each
@@ -194,11 +194,6 @@ impl Scene {
                 piece.a[1] + piece.direction[1] * t,
             ]
         };
-        let segments: Vec<usize> = world
-            .walls
-            .iter()
-            .map(|w| worlds::route::wall_segments(&w.points, w.closed).count())
-            .collect();
         for piece in &plan.pieces {
             let wall = &world.walls[piece.wall];
             let gaps = piece
@@ -206,17 +201,12 @@ impl Scene {
                 .iter()
                 .filter_map(|&d| plan.doorway(d).map(|site| (site.start, site.end)))
                 .collect();
-            // Extend each piece by half the thickness at the corners of its
-            // own polyline so the pieces meeting there close without a
-            // notch. Not yet at the plan's other joints (an end on another
-            // wall's vertex): extending there too, as the sensors' geometry
-            // does, makes the drive of the generated world
-            // `office-20x10-2` 6 m longer than its trace (the trace's
-            // capsule walls end round there), and changes five built-in
-            // recordings; see ARCHITECTURE.md.
+            // Extend each piece by half the thickness at the plan's joints
+            // (its own polyline's corners and its ends on another wall's
+            // vertex) so the pieces meeting there close without a notch,
+            // as the sensors' geometry does.
             let half = wall.thickness / 2.0;
-            let corner_start = wall.closed || piece.segment > 0;
-            let corner_end = wall.closed || piece.segment + 1 < segments[piece.wall];
+            let (corner_start, corner_end) = (piece.joint_start, piece.joint_end);
             for (t0, t1) in cut_gaps(piece.length, gaps) {
                 let ext0 = if corner_start && t0 <= 0.0 { half } else { 0.0 };
                 let ext1 = if corner_end && t1 >= piece.length {

@@ -22,8 +22,9 @@ use worlds::{Route, World};
 /// How far a driven lap's length may be from the traced one, as a
 /// fraction: the follower's controller corrects its distance from the wall
 /// as it goes, and it turns outside corners wider than the trace's arcs and
-/// cuts inside ones. Measured on these worlds: every driven lap 2.4 % to
-/// 4.7 % longer than its trace (each lap's ratio is printed with
+/// cuts inside ones. Measured on these worlds, without the lap-to-lap
+/// variation: every driven lap 0.6 % to
+/// 2.4 % longer than its trace (each lap's ratio is printed with
 /// `--nocapture`).
 const TOLERANCE: f64 = 0.05;
 
@@ -37,11 +38,15 @@ fn agrees(world: &World) -> Result<(), String> {
         let name = route.name();
         let trace = worlds::route::trace(world, route)
             .map_err(|e| format!("{}: route {name:?} does not trace: {e}", world.name))?;
-        let config = SimConfig {
+        // Without the lap-to-lap variation (the wheels' and range readings'
+        // noise, on by default): the trace is the noiseless path, and the
+        // noise's wobble lengthens a lap by 2 to 3 % on its own.
+        let mut config = SimConfig {
             route: Some(name.to_string()),
             laps: Some(1),
             ..SimConfig::default()
         };
+        config.robot.variation = sim::robot::LapVariation::none();
         let (mut drive, first) = Drive::new(world, &config)
             .map_err(|e| format!("{}: route {name:?}: {e}", world.name))?;
         let mut path = vec![[first.pose.x, first.pose.y]];

@@ -7,8 +7,8 @@
 //! ([`crate::render`]) and the simulator's physics scene and sensor
 //! geometry take their walls from a [`Plan`], so a doorway the robot
 //! drives through is the doorway the sensors see and the trace and the
-//! picture show. (The physics scene extends walls only at their own
-//! polyline's corners, not yet at another wall's vertex.)
+//! picture show, and the walls' ends are extended at the same joints in
+//! the physics scene and the sensors' geometry.
 //!
 //! - **A door's segment** is the wall segment nearest its centre
 //!   ([`crate::topology::door_placement`]); the centre must lie within half
