@@ -60,8 +60,7 @@
 //! to the earlier place. The confidence is the best score divided by the
 //! number of known cells of that stored grid, clamped to [0, 1].
 
-use crate::observation::{Observation, TrainingRun};
-use crate::recogniser::{Recogniser, RecogniserError, Response};
+use crate::recogniser::RecogniserError;
 use crate::sonar::occupancy::{OccupancyGrid, OccupancyGridBuilder, OccupancyGridConfig};
 use crate::sonar::places::{PlaceFeature, PlaceMatcher, TranslationSearch, check_spacing};
 use serde::{Deserialize, Serialize};
@@ -271,35 +270,15 @@ impl OccupancyGridMatcher {
     }
 }
 
-impl Recogniser for OccupancyGridMatcher {
-    fn name(&self) -> &'static str {
-        NAME
-    }
-
-    fn learn(&mut self, training: &TrainingRun) -> Result<(), RecogniserError> {
-        self.matcher.learn(training, self.parameters.spacing)
-    }
-
-    fn respond(
-        &mut self,
-        observation: &Observation,
-        frame: usize,
-    ) -> Result<Response, RecogniserError> {
-        let max_shift = self.parameters.max_shift();
-        self.matcher.respond(observation, frame, max_shift)
-    }
-
-    fn response_count(&self) -> usize {
-        self.matcher.places().len()
-    }
-}
-
+crate::sonar::places::place_matcher_recogniser!(OccupancyGridMatcher);
 crate::sonar::places::place_spacing_tunable!(OccupancyGridMatcher);
 
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::calibration::{CalibrationOptions, calibrate};
+    use crate::observation::Observation;
+    use crate::recogniser::Recogniser;
     use crate::sonar::input::rooms::*;
 
     #[test]

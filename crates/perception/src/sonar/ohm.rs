@@ -71,8 +71,7 @@
 #[cfg(test)]
 use crate::calibration::Tunable;
 use crate::kernels;
-use crate::observation::{Observation, TrainingRun};
-use crate::recogniser::{Recogniser, RecogniserError, Response};
+use crate::recogniser::RecogniserError;
 use crate::sonar::occupancy::{OccupancyGrid, OccupancyGridBuilder, OccupancyGridConfig};
 use crate::sonar::places::{PlaceFeature, PlaceMatcher, TranslationSearch, check_spacing};
 use serde::{Deserialize, Serialize};
@@ -496,35 +495,15 @@ impl OccupancyHistogramMatcher {
     }
 }
 
-impl Recogniser for OccupancyHistogramMatcher {
-    fn name(&self) -> &'static str {
-        NAME
-    }
-
-    fn learn(&mut self, training: &TrainingRun) -> Result<(), RecogniserError> {
-        self.matcher.learn(training, self.parameters.spacing)
-    }
-
-    fn respond(
-        &mut self,
-        observation: &Observation,
-        frame: usize,
-    ) -> Result<Response, RecogniserError> {
-        let max_shift = self.parameters.max_shift();
-        self.matcher.respond(observation, frame, max_shift)
-    }
-
-    fn response_count(&self) -> usize {
-        self.matcher.places().len()
-    }
-}
-
+crate::sonar::places::place_matcher_recogniser!(OccupancyHistogramMatcher);
 crate::sonar::places::place_spacing_tunable!(OccupancyHistogramMatcher);
 
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::calibration::{CalibrationOptions, calibrate};
+    use crate::observation::{Observation, TrainingRun};
+    use crate::recogniser::Recogniser;
     use crate::sonar::input::rooms::*;
     use crate::sonar::occupancy::CellState;
 

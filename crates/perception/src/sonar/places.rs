@@ -418,6 +418,43 @@ macro_rules! place_spacing_tunable {
 }
 pub(crate) use place_spacing_tunable;
 
+/// `Recogniser` for a grid matcher that delegates to its [`PlaceMatcher`]
+/// (occupancy-grid matching, occupancy histogram matching): learn a place
+/// every `parameters.spacing` metres, respond with the best place within
+/// `parameters.max_shift()` cells, one response per stored place. The type
+/// must have `matcher` and `parameters` fields, and the module a `NAME`
+/// constant.
+macro_rules! place_matcher_recogniser {
+    ($recogniser:ty) => {
+        impl $crate::recogniser::Recogniser for $recogniser {
+            fn name(&self) -> &'static str {
+                NAME
+            }
+
+            fn learn(
+                &mut self,
+                training: &$crate::observation::TrainingRun,
+            ) -> Result<(), $crate::RecogniserError> {
+                self.matcher.learn(training, self.parameters.spacing)
+            }
+
+            fn respond(
+                &mut self,
+                observation: &$crate::observation::Observation,
+                frame: usize,
+            ) -> Result<$crate::recogniser::Response, $crate::RecogniserError> {
+                let max_shift = self.parameters.max_shift();
+                self.matcher.respond(observation, frame, max_shift)
+            }
+
+            fn response_count(&self) -> usize {
+                self.matcher.places().len()
+            }
+        }
+    };
+}
+pub(crate) use place_matcher_recogniser;
+
 #[cfg(test)]
 mod tests {
     use super::*;
