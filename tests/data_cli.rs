@@ -41,6 +41,37 @@ fn results(dir: &Path) -> scenarios::study::StudyResults {
     serde_json::from_str(&text).expect("results read")
 }
 
+/// `placebench eval` of the test scenario on `data`, its report into `out`.
+fn eval(data: &Path, out: &Path) -> Output {
+    placebench(&[
+        "eval",
+        "--dataset",
+        text(data),
+        "--scenario",
+        SCENARIO,
+        "--out",
+        text(out),
+    ])
+}
+
+/// Set the named columns of data row `row` (from 1; the header is row 0)
+/// of the CSV file `path`.
+fn edit_row(path: &Path, row: usize, columns: &[(&str, &str)]) {
+    let table = std::fs::read_to_string(path).expect("readable");
+    let mut lines: Vec<String> = table.lines().map(str::to_string).collect();
+    let header: Vec<String> = lines[0].split(',').map(str::to_string).collect();
+    let mut fields: Vec<String> = lines[row].split(',').map(str::to_string).collect();
+    for (name, value) in columns {
+        let at = header
+            .iter()
+            .position(|h| h == name)
+            .expect("a column of that name");
+        fields[at] = value.to_string();
+    }
+    lines[row] = fields.join(",");
+    std::fs::write(path, lines.join("\n") + "\n").expect("written");
+}
+
 /// Simulate the scenario's recording as the engine makes it for seed 1.
 fn dataset(dir: &Path) -> PathBuf {
     dataset_with(dir, scenarios::seeds::recording(1, 0), "data")
@@ -186,23 +217,8 @@ fn bad_datasets_and_responses_are_named() {
     );
     // A damaged frames.csv: the loader names the file and row.
     let frames = data.join("frames.csv");
-    let text_of = std::fs::read_to_string(&frames).expect("frames");
-    let mut lines: Vec<String> = text_of.lines().map(str::to_string).collect();
-    let header: Vec<&str> = lines[0].split(',').collect();
-    let x = header.iter().position(|h| *h == "x").expect("an x column");
-    let mut row: Vec<String> = lines[3].split(',').map(str::to_string).collect();
-    row[x] = "nowhere".into();
-    lines[3] = row.join(",");
-    std::fs::write(&frames, lines.join("\n") + "\n").expect("written");
-    let output = placebench(&[
-        "eval",
-        "--dataset",
-        text(&data),
-        "--scenario",
-        SCENARIO,
-        "--out",
-        text(&dir.join("o")),
-    ]);
+    edit_row(&frames, 3, &[("x", "nowhere")]);
+    let output = eval(&data, &dir.join("o"));
     let message = String::from_utf8_lossy(&output.stderr);
     assert!(!output.status.success());
     assert!(
@@ -378,15 +394,7 @@ fn a_dataset_with_rooms_and_no_positions_is_scored_on_rooms() {
     let dir = scratch("rooms-only");
     let data = dataset(&dir);
     let whole_out = dir.join("whole");
-    ok(placebench(&[
-        "eval",
-        "--dataset",
-        text(&data),
-        "--scenario",
-        SCENARIO,
-        "--out",
-        text(&whole_out),
-    ]));
+    ok(eval(&data, &whole_out));
     let frames = data.join("frames.csv");
     let table = std::fs::read_to_string(&frames).unwrap();
     let mut lines = table.lines();
@@ -407,15 +415,7 @@ fn a_dataset_with_rooms_and_no_positions_is_scored_on_rooms() {
     }
     std::fs::write(&frames, out).unwrap();
     let rooms_out = dir.join("rooms");
-    ok(placebench(&[
-        "eval",
-        "--dataset",
-        text(&data),
-        "--scenario",
-        SCENARIO,
-        "--out",
-        text(&rooms_out),
-    ]));
+    ok(eval(&data, &rooms_out));
     let whole = results(&whole_out).scenarios.remove(0);
     let rooms = results(&rooms_out).scenarios.remove(0);
     let (w, r) = (&whole.seeds[0].tests[0], &rooms.seeds[0].tests[0]);
@@ -450,27 +450,8 @@ fn a_dataset_with_rooms_and_no_positions_is_scored_on_rooms() {
         "{message}"
     );
     // A row without a room or location label cannot be scored at all.
-    let table = std::fs::read_to_string(&frames).unwrap();
-    let mut rows: Vec<String> = table.lines().map(str::to_string).collect();
-    let header: Vec<&str> = rows[0].split(',').collect();
-    let (room, location) = (
-        header.iter().position(|h| *h == "room").unwrap(),
-        header.iter().position(|h| *h == "location").unwrap(),
-    );
-    let mut row: Vec<String> = rows[2].split(',').map(str::to_string).collect();
-    row[room].clear();
-    row[location].clear();
-    rows[2] = row.join(",");
-    std::fs::write(&frames, rows.join("\n") + "\n").unwrap();
-    let refused = placebench(&[
-        "eval",
-        "--dataset",
-        text(&data),
-        "--scenario",
-        SCENARIO,
-        "--out",
-        text(&dir.join("p")),
-    ]);
+    edit_row(&frames, 2, &[("room", ""), ("location", "")]);
+    let refused = eval(&data, &dir.join("p"));
     let message = String::from_utf8_lossy(&refused.stderr);
     assert!(!refused.status.success());
     assert!(
