@@ -136,3 +136,15 @@ impl fmt::Display for CheckErrors {
 }
 
 impl std::error::Error for CheckErrors {}
+
+impl From<worlds::SyntaxError> for ScenarioError {
+    fn from(e: worlds::SyntaxError) -> Self {
+        ScenarioError::Syntax {
+            file: e.file,
+            format: e.format,
+            line: e.line,
+            column: e.column,
+            message: e.message,
+        }
+    }
+}

@@ -468,36 +468,12 @@ impl Scenario {
     /// from, for error messages (syntax and type errors give the line and
     /// column). Meaning is checked by [`crate::check`].
     pub fn from_toml_str(text: &str, source: &str) -> Result<Scenario, ScenarioError> {
-        toml::from_str(text).map_err(|error: toml::de::Error| {
-            let (line, column) = error
-                .span()
-                .map_or((1, 1), |span| line_column(text, span.start));
-            ScenarioError::Syntax {
-                file: source.to_string(),
-                format: "TOML",
-                line,
-                column,
-                message: error.message().trim_end().to_string(),
-            }
-        })
+        Ok(worlds::parse_toml(text, source)?)
     }
 
     /// Parse a scenario from JSON text.
     pub fn from_json_str(text: &str, source: &str) -> Result<Scenario, ScenarioError> {
-        serde_json::from_str(text).map_err(|error| {
-            let message = error.to_string();
-            let message = match message.rfind(" at line ") {
-                Some(i) => message[..i].to_string(),
-                None => message,
-            };
-            ScenarioError::Syntax {
-                file: source.to_string(),
-                format: "JSON",
-                line: error.line().max(1),
-                column: error.column().max(1),
-                message,
-            }
-        })
+        Ok(worlds::parse_json(text, source)?)
     }
 
     /// Parse TOML or JSON by the name's extension (`.json` is JSON, anything
@@ -522,19 +498,6 @@ impl Scenario {
     pub fn recording(&self, name: &str) -> Option<&RecordingSpec> {
         self.recordings.iter().find(|r| r.name == name)
     }
-}
-
-/// Line and column (both from 1, column in characters) of a byte offset.
-pub(crate) fn line_column(text: &str, offset: usize) -> (usize, usize) {
-    let mut offset = offset.min(text.len());
-    while !text.is_char_boundary(offset) {
-        offset -= 1;
-    }
-    let before = &text[..offset];
-    let line = before.matches('\n').count() + 1;
-    let line_start = before.rfind('\n').map_or(0, |i| i + 1);
-    let column = before[line_start..].chars().count() + 1;
-    (line, column)
 }
 
 /// The JSON Schema of the scenario format.

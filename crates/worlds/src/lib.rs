@@ -93,5 +93,8 @@ pub use model::{
 pub use validate::{FOLLOW_MARGIN, MAX_COORDINATE, OVERLAP_TOLERANCE};
 // Acoustics, building features and doors that lead somewhere.
 pub use error::ValidationWarning;
+/// Parsing TOML and JSON with errors that give the line and column, shared
+/// by the world and scenario formats.
+pub use load::{SyntaxError, line_column, parse_json, parse_toml};
 pub use model::{DoorFrame, Skirting, Surface};
 pub use validate::MAX_RELIEF;

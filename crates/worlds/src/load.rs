@@ -18,7 +18,7 @@ use crate::error::WorldError;
 use crate::model::World;
 
 /// Line and column (both from 1, column in characters) of a byte offset.
-fn line_column(text: &str, offset: usize) -> (usize, usize) {
+pub fn line_column(text: &str, offset: usize) -> (usize, usize) {
     let mut offset = offset.min(text.len());
     while !text.is_char_boundary(offset) {
         offset -= 1;
@@ -30,42 +30,89 @@ fn line_column(text: &str, offset: usize) -> (usize, usize) {
     (line, column)
 }
 
+/// Where a TOML or JSON text failed to parse or to match its format, and
+/// why: the parts of a syntax error, shared by every text format of the
+/// project (worlds here, scenarios in `scenarios`).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct SyntaxError {
+    /// The file (or other source name) the text came from.
+    pub file: String,
+    /// `TOML` or `JSON`.
+    pub format: &'static str,
+    /// Line, counting from 1.
+    pub line: usize,
+    /// Column in characters, counting from 1.
+    pub column: usize,
+    /// What the parser said.
+    pub message: String,
+}
+
+/// Parse TOML `text` (from `source`) into a `T`; a syntax or type error
+/// gives the line and column.
+pub fn parse_toml<T: serde::de::DeserializeOwned>(
+    text: &str,
+    source: &str,
+) -> Result<T, SyntaxError> {
+    toml::from_str(text).map_err(|error: toml::de::Error| {
+        let (line, column) = error
+            .span()
+            .map_or((1, 1), |span| line_column(text, span.start));
+        SyntaxError {
+            file: source.to_string(),
+            format: "TOML",
+            line,
+            column,
+            message: error.message().trim_end().to_string(),
+        }
+    })
+}
+
+/// Parse JSON `text` (from `source`) into a `T`; a syntax or type error
+/// gives the line and column.
+pub fn parse_json<T: serde::de::DeserializeOwned>(
+    text: &str,
+    source: &str,
+) -> Result<T, SyntaxError> {
+    serde_json::from_str(text).map_err(|error| {
+        let message = error.to_string();
+        // serde_json appends " at line L column C"; we give those apart.
+        let message = match message.rfind(" at line ") {
+            Some(i) => message[..i].to_string(),
+            None => message,
+        };
+        SyntaxError {
+            file: source.to_string(),
+            format: "JSON",
+            line: error.line().max(1),
+            column: error.column().max(1),
+            message,
+        }
+    })
+}
+
+impl From<SyntaxError> for WorldError {
+    fn from(e: SyntaxError) -> Self {
+        WorldError::Syntax {
+            file: e.file,
+            format: e.format,
+            line: e.line,
+            column: e.column,
+            message: e.message,
+        }
+    }
+}
+
 impl World {
     /// Parse a world from TOML text. `source` names where the text came from
     /// (a file path, `built-in duckett-a`) for error messages.
     pub fn from_toml_str(text: &str, source: &str) -> Result<World, WorldError> {
-        toml::from_str(text).map_err(|error: toml::de::Error| {
-            let (line, column) = error
-                .span()
-                .map_or((1, 1), |span| line_column(text, span.start));
-            WorldError::Syntax {
-                file: source.to_string(),
-                format: "TOML",
-                line,
-                column,
-                message: error.message().trim_end().to_string(),
-            }
-        })
+        Ok(parse_toml(text, source)?)
     }
 
     /// Parse a world from JSON text. `source` names where the text came
     /// from, for error messages.
     pub fn from_json_str(text: &str, source: &str) -> Result<World, WorldError> {
-        serde_json::from_str(text).map_err(|error| {
-            let message = error.to_string();
-            // serde_json appends " at line L column C"; we give those apart.
-            let message = match message.rfind(" at line ") {
-                Some(i) => message[..i].to_string(),
-                None => message,
-            };
-            WorldError::Syntax {
-                file: source.to_string(),
-                format: "JSON",
-                line: error.line().max(1),
-                column: error.column().max(1),
-                message,
-            }
-        })
+        Ok(parse_json(text, source)?)
     }
 
     /// Read a world file, TOML or JSON by its extension (`.toml`, `.json`,
