@@ -72,6 +72,21 @@ fn edit_row(path: &Path, row: usize, columns: &[(&str, &str)]) {
     std::fs::write(path, lines.join("\n") + "\n").expect("written");
 }
 
+/// `placebench export --format vpr-bench` of `data` into `out`, with `extra` arguments.
+fn export(data: &Path, out: &Path, extra: &[&str]) -> Output {
+    let mut args = vec![
+        "export",
+        "--dataset",
+        text(data),
+        "--format",
+        "vpr-bench",
+        "--out",
+        text(out),
+    ];
+    args.extend_from_slice(extra);
+    placebench(&args)
+}
+
 /// Simulate the scenario's recording as the engine makes it for seed 1.
 fn dataset(dir: &Path) -> PathBuf {
     dataset_with(dir, scenarios::seeds::recording(1, 0), "data")
@@ -254,17 +269,7 @@ fn export_writes_vpr_bench_layout_with_ground_truth_by_distance() {
         text(&data),
     ]));
     let out = dir.join("vpr");
-    let printed = ok(placebench(&[
-        "export",
-        "--dataset",
-        text(&data),
-        "--format",
-        "vpr-bench",
-        "--out",
-        text(&out),
-        "--within",
-        "0.75",
-    ]));
+    let printed = ok(export(&data, &out, &["--within", "0.75"]));
     // The frames' positions and laps, read from the dataset's own table.
     let frames = std::fs::read_to_string(data.join("frames.csv")).unwrap();
     let mut lines = frames.lines();
@@ -329,44 +334,18 @@ fn export_writes_vpr_bench_layout_with_ground_truth_by_distance() {
 
     // Exporting again replaces the earlier export; a folder that is not
     // one is left alone; every lap as references leaves no queries.
-    ok(placebench(&[
-        "export",
-        "--dataset",
-        text(&data),
-        "--format",
-        "vpr-bench",
-        "--out",
-        text(&out),
-    ]));
+    ok(export(&data, &out, &[]));
     let other = dir.join("other");
     std::fs::create_dir_all(&other).unwrap();
     std::fs::write(other.join("keep.txt"), "mine").unwrap();
-    let refused = placebench(&[
-        "export",
-        "--dataset",
-        text(&data),
-        "--format",
-        "vpr-bench",
-        "--out",
-        text(&other),
-    ]);
+    let refused = export(&data, &other, &[]);
     assert!(!refused.status.success());
     assert!(String::from_utf8_lossy(&refused.stderr).contains("not overwriting it"));
     assert_eq!(
         std::fs::read_to_string(other.join("keep.txt")).unwrap(),
         "mine"
     );
-    let all_laps = placebench(&[
-        "export",
-        "--dataset",
-        text(&data),
-        "--format",
-        "vpr-bench",
-        "--out",
-        text(&dir.join("none")),
-        "--reference-laps",
-        "0,1",
-    ]);
+    let all_laps = export(&data, &dir.join("none"), &["--reference-laps", "0,1"]);
     assert!(!all_laps.status.success());
     assert!(
         String::from_utf8_lossy(&all_laps.stderr).contains("every frame is in the reference laps")
