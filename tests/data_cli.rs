@@ -3,37 +3,20 @@
 //! seed, `eval` gives the numbers `run` gives; `score` on the responses
 //! `eval` wrote for our own recognisers gives them too; bad input is named.
 
+mod common;
+
+use common::{ok, text};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
 const SCENARIO: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/eval-duckett.toml");
 
 fn placebench(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_placebench"))
-        .args(args)
-        .output()
-        .expect("the placebench binary runs")
-}
-
-fn ok(output: Output) -> String {
-    assert!(
-        output.status.success(),
-        "placebench failed: {}\n{}",
-        String::from_utf8_lossy(&output.stderr),
-        String::from_utf8_lossy(&output.stdout)
-    );
-    String::from_utf8_lossy(&output.stdout).into_owned()
+    common::placebench_with(args, &[])
 }
 
 fn scratch(test: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("placebench-data-{test}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).expect("temp dir");
-    dir
-}
-
-fn text(path: &Path) -> &str {
-    path.to_str().expect("utf-8 path")
+    common::scratch("data", test)
 }
 
 fn results(dir: &Path) -> scenarios::study::StudyResults {

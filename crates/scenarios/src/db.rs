@@ -240,25 +240,29 @@ fn points_schema() -> String {
     )
 }
 
+/// The first columns of a `points` row: what the point is, before its
+/// scores, costs and results.
+const POINT_KEY_COLUMNS: &[&str] = &[
+    "scenario_hash",
+    "point",
+    "ordinal",
+    "assignment",
+    "assignment_index",
+    "sweep_json",
+    "seed",
+    "test",
+    "test_index",
+    "recogniser",
+    "recogniser_index",
+    "method",
+    "parameters",
+    "varied",
+];
+
 /// The columns of `points` that are a function of the scenario alone (not
 /// the measured cost, software or commit): what resuming and merging compare.
 pub fn deterministic_columns() -> Vec<&'static str> {
-    let mut c = vec![
-        "scenario_hash",
-        "point",
-        "ordinal",
-        "assignment",
-        "assignment_index",
-        "sweep_json",
-        "seed",
-        "test",
-        "test_index",
-        "recogniser",
-        "recogniser_index",
-        "method",
-        "parameters",
-        "varied",
-    ];
+    let mut c = POINT_KEY_COLUMNS.to_vec();
     c.extend_from_slice(SCORE_COLUMNS);
     c.push("result_json");
     c
@@ -568,22 +572,7 @@ impl PreparedTest {
 
 /// The columns of a point's row, in the order [`point_values`] fills them.
 fn point_columns() -> Vec<&'static str> {
-    let mut columns = vec![
-        "scenario_hash",
-        "point",
-        "ordinal",
-        "assignment",
-        "assignment_index",
-        "sweep_json",
-        "seed",
-        "test",
-        "test_index",
-        "recogniser",
-        "recogniser_index",
-        "method",
-        "parameters",
-        "varied",
-    ];
+    let mut columns = POINT_KEY_COLUMNS.to_vec();
     columns.extend_from_slice(SCORE_COLUMNS);
     columns.extend_from_slice(COST_COLUMNS);
     columns.extend_from_slice(&["result_json", "software", "[commit]"]);

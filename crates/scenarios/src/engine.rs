@@ -122,6 +122,26 @@ fn short(value: &serde_json::Value) -> String {
     }
 }
 
+/// Every assignment of a grid of values (a recogniser's `vary`, a
+/// scenario's `sweep`), in order: the last key varies fastest.
+pub(crate) fn grid_product(
+    grid: &BTreeMap<String, Vec<serde_json::Value>>,
+) -> Vec<BTreeMap<String, serde_json::Value>> {
+    let mut points: Vec<BTreeMap<String, serde_json::Value>> = vec![BTreeMap::new()];
+    for (key, values) in grid {
+        let mut next = Vec::with_capacity(points.len() * values.len());
+        for p in &points {
+            for v in values {
+                let mut q = p.clone();
+                q.insert(key.clone(), v.clone());
+                next.push(q);
+            }
+        }
+        points = next;
+    }
+    points
+}
+
 /// The recognisers of a spec list, grids expanded, in order. Unknown
 /// methods are left out (the check reports them).
 pub fn expand(specs: &[RecogniserSpec]) -> Vec<Instance> {
@@ -131,19 +151,7 @@ pub fn expand(specs: &[RecogniserSpec]) -> Vec<Instance> {
             continue;
         };
         let base = spec.label.clone().unwrap_or_else(|| spec.method.clone());
-        let mut points: Vec<BTreeMap<String, serde_json::Value>> = vec![BTreeMap::new()];
-        for (key, values) in &spec.vary {
-            let mut next = Vec::with_capacity(points.len() * values.len());
-            for p in &points {
-                for v in values {
-                    let mut q = p.clone();
-                    q.insert(key.clone(), v.clone());
-                    next.push(q);
-                }
-            }
-            points = next;
-        }
-        for point in points {
+        for point in grid_product(&spec.vary) {
             let mut parameters = serde_json::Value::Object(spec.parameters.clone());
             for (k, v) in &point {
                 set_path(&mut parameters, k, v.clone());

@@ -162,23 +162,6 @@ pub fn set_in_scenario(json: &mut Value, path: &str, to: Value) -> Result<(), St
     Ok(())
 }
 
-/// The product of a sweep grid, in order (the last path varies fastest).
-fn product(grid: &BTreeMap<String, Vec<Value>>) -> Vec<BTreeMap<String, Value>> {
-    let mut points: Vec<BTreeMap<String, Value>> = vec![BTreeMap::new()];
-    for (key, values) in grid {
-        let mut next = Vec::with_capacity(points.len() * values.len());
-        for p in &points {
-            for v in values {
-                let mut q = p.clone();
-                q.insert(key.clone(), v.clone());
-                next.push(q);
-            }
-        }
-        points = next;
-    }
-    points
-}
-
 /// The errors of a sweep grid in itself (keys and sizes), each naming the key.
 pub fn grid_errors(scenario: &Scenario) -> Vec<CheckError> {
     let mut out = Vec::new();
@@ -237,7 +220,7 @@ pub fn plan(base: &Loaded) -> Result<Plan, ScenarioError> {
         scenario: scenario.name.clone(),
         message: e.to_string(),
     })?;
-    for values in product(&scenario.sweep) {
+    for values in engine::grid_product(&scenario.sweep) {
         let label = values
             .iter()
             .map(|(k, v)| format!("{k}={}", short(v)))

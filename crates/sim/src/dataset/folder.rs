@@ -43,16 +43,16 @@ pub(crate) fn encode_png(
     Ok(out)
 }
 
-fn write(path: PathBuf, bytes: &[u8]) -> Result<(), DatasetError> {
+pub(crate) fn write(path: PathBuf, bytes: &[u8]) -> Result<(), DatasetError> {
     fs::write(&path, bytes).map_err(DatasetError::io(path))
 }
 
-fn csv_writer(path: &Path) -> Result<csv::Writer<fs::File>, DatasetError> {
+pub(crate) fn csv_writer(path: &Path) -> Result<csv::Writer<fs::File>, DatasetError> {
     let file = fs::File::create(path).map_err(DatasetError::io(path))?;
     Ok(csv::Writer::from_writer(file))
 }
 
-fn csv_err(path: &Path) -> impl Fn(csv::Error) -> DatasetError + '_ {
+pub(crate) fn csv_err(path: &Path) -> impl Fn(csv::Error) -> DatasetError + '_ {
     move |e| DatasetError::Csv {
         file: path.to_path_buf(),
         line: e.position().map_or(0, |p| p.line()),

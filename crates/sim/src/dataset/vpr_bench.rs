@@ -37,11 +37,12 @@
 //! `numpy.core.multiarray._reconstruct`, which NumPy 1 and 2 both load.
 
 use super::DatasetError;
+use super::folder::{csv_err, csv_writer, num, write};
 use super::target::{Target, remove_partial};
 use crate::record::Recording;
 use std::fmt::Write as _;
 use std::fs;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// When a reference is a correct match for a query.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -212,7 +213,13 @@ fn write_into(
     for (sub, set) in [("ref", &references), ("query", &queries)] {
         let folder = dir.join(sub);
         fs::create_dir_all(&folder).map_err(DatasetError::io(&folder))?;
-        let mut table = String::from("index,frame,lap,time,x,y,heading,location\n");
+        let table_path = dir.join(format!("{sub}.csv"));
+        let mut table = csv_writer(&table_path)?;
+        table
+            .write_record([
+                "index", "frame", "lap", "time", "x", "y", "heading", "location",
+            ])
+            .map_err(csv_err(&table_path))?;
         for (i, &f) in set.frames.iter().enumerate() {
             let frame = &set.recording.frames[f];
             let ring = frame.observation.ring.as_ref().expect("checked above");
@@ -221,7 +228,7 @@ fn write_into(
                 file: path.clone(),
                 message: format!("encoding frame {f}'s ring as JPEG: {e}"),
             })?;
-            fs::write(&path, jpeg).map_err(DatasetError::io(&path))?;
+            write(path, &jpeg)?;
             let p = frame.truth.pose;
             let lap = set.recording.extras.get(f).map_or(0, |e| e.lap);
             let location = set
@@ -229,14 +236,22 @@ fn write_into(
                 .locations
                 .names
                 .get(frame.truth.location)
-                .map_or_else(|| frame.truth.location.to_string(), |n| csv_text(n));
-            let _ = writeln!(
-                table,
-                "{i},{f},{lap},{},{},{},{},{location}",
-                frame.observation.time, p.x, p.y, p.heading
-            );
+                .cloned()
+                .unwrap_or_else(|| frame.truth.location.to_string());
+            table
+                .write_record([
+                    i.to_string(),
+                    f.to_string(),
+                    lap.to_string(),
+                    num(frame.observation.time),
+                    num(p.x),
+                    num(p.y),
+                    num(p.heading),
+                    location,
+                ])
+                .map_err(csv_err(&table_path))?;
         }
-        write(dir.join(format!("{sub}.csv")), table.as_bytes())?;
+        table.flush().map_err(DatasetError::io(&table_path))?;
     }
     let rows: Vec<(usize, Vec<usize>)> = truth.iter().cloned().enumerate().collect();
     write(dir.join("ground_truth_new.npy"), &npy_ground_truth(&rows))?;
@@ -280,19 +295,6 @@ fn write_into(
         format!("{json}\n").as_bytes(),
     )?;
     Ok(summary)
-}
-
-fn write(path: PathBuf, bytes: &[u8]) -> Result<(), DatasetError> {
-    fs::write(&path, bytes).map_err(DatasetError::io(path))
-}
-
-/// A CSV field: quoted when it holds a comma, a quote or a line break.
-fn csv_text(s: &str) -> String {
-    if s.contains([',', '"', '\n', '\r']) {
-        format!("\"{}\"", s.replace('"', "\"\""))
-    } else {
-        s.to_string()
-    }
 }
 
 fn encode_jpeg(ring: &observations::Ring, quality: u8) -> Result<Vec<u8>, String> {
