@@ -93,14 +93,15 @@ impl World {
     /// validation refuses and a drive reports as the robot stuck there).
     /// `Err` lists every problem found, as [`World::validate`] does.
     pub fn valid_plan(&self) -> Result<crate::plan::Plan, ValidationErrors> {
-        let errors = self.building_checks().0.errors;
-        let errors = if errors.is_empty() {
-            match crate::plan::Plan::new(self) {
+        let (check, _) = self.building_checks();
+        // Placement built the plan whenever it found nothing wrong.
+        let errors = match (check.errors.is_empty(), check.plan) {
+            (true, Some(plan)) => return Ok(plan),
+            (true, None) => match crate::plan::Plan::new(self) {
                 Ok(plan) => return Ok(plan),
                 Err(errors) => errors,
-            }
-        } else {
-            errors
+            },
+            (false, _) => check.errors,
         };
         Err(ValidationErrors {
             source: None,
@@ -160,6 +161,8 @@ impl World {
 #[derive(Default)]
 struct Checker {
     errors: Vec<ValidationError>,
+    /// The plan placement built, when the doors fit it.
+    plan: Option<crate::plan::Plan>,
 }
 
 impl Checker {
@@ -559,9 +562,12 @@ impl Checker {
     fn placement(&mut self, world: &World) {
         // The one placement rule every stage builds its walls by.
         // (Run only when every number is sound, so every door's is finite.)
-        if let Err(errors) = crate::plan::Plan::new(world) {
-            for error in errors {
-                self.push(error);
+        match crate::plan::Plan::new(world) {
+            Ok(plan) => self.plan = Some(plan),
+            Err(errors) => {
+                for error in errors {
+                    self.push(error);
+                }
             }
         }
         for window in &world.windows {
