@@ -70,7 +70,7 @@ fn run(suite: &SensorSuite, state: &WorldState, poses: &[Pose2], seed: u64) -> u
 
 fn frame(c: &mut Criterion) {
     let (world, name) = world();
-    let suite = SensorSuite::new(&world, &config()).expect("bench world builds");
+    let suite = SensorSuite::of_world(&world, &config()).expect("bench world builds");
     let state = WorldState::at(&world, 0.0);
     let poses = poses();
     let pools: Vec<(usize, rayon::ThreadPool)> = [1, 2]
@@ -115,7 +115,7 @@ fn frame(c: &mut Criterion) {
     // about 10 % from pass to pass, so the range is printed too).
     let mut specular_config = config();
     specular_config.sonar = Some(SonarConfig::default().purely_specular());
-    let specular = SensorSuite::new(&world, &specular_config).expect("bench world builds");
+    let specular = SensorSuite::of_world(&world, &specular_config).expect("bench world builds");
     for (n, pool) in &pools {
         let batches: u64 = 20;
         let mut sink = 0;

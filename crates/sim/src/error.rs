@@ -18,38 +18,6 @@ impl std::fmt::Display for P {
 #[derive(Debug, Error)]
 #[non_exhaustive]
 pub enum SimError {
-    /// An entity refers to a material the world does not define.
-    #[error("{entity} refers to material {material:?}, which the world does not define")]
-    UnknownMaterial {
-        /// The entity, e.g. `wall 3` or `door "kitchen-hall"`.
-        entity: String,
-        /// The material name it used.
-        material: String,
-    },
-    /// A door's centre does not lie on any wall segment.
-    #[error("door {door:?} at [{x}, {y}] lies on no wall (its centre must be on a wall's centre line, within half the wall's thickness)", x = centre[0], y = centre[1])]
-    DoorNotOnWall {
-        /// The door's name.
-        door: String,
-        /// Its centre, `[x, y]` in metres.
-        centre: [f64; 2],
-    },
-    /// A door is wider than the wall segment it is set in, or runs off its end.
-    #[error(
-        "door {door:?} of width {width} m does not fit in wall {wall} segment {segment} ({length} m long)"
-    )]
-    DoorDoesNotFit {
-        /// The door's name.
-        door: String,
-        /// The door's width, in metres.
-        width: f64,
-        /// Index of the wall in `world.walls`.
-        wall: usize,
-        /// Index of the segment within the wall's polyline.
-        segment: usize,
-        /// The segment's length, in metres.
-        length: f64,
-    },
     /// The world does not validate ([`worlds::World::valid_plan`]): every
     /// problem, each naming its entity and value. A drive validates its
     /// world once, before it builds anything from it.
@@ -260,44 +228,6 @@ pub enum SimError {
         /// The door's name.
         door: String,
     },
-}
-
-impl SimError {
-    /// The first of the errors building a world's [`worlds::plan::Plan`]
-    /// gave (a door on no wall, or past its segment's ends), as the
-    /// simulator's error.
-    pub(crate) fn from_plan(errors: Vec<worlds::ValidationError>) -> Self {
-        use worlds::ValidationError as V;
-        match errors.into_iter().next() {
-            Some(V::DoorNotOnWall { door, centre, .. }) => SimError::DoorNotOnWall { door, centre },
-            Some(V::DoorPastWallEnd {
-                door,
-                width,
-                wall,
-                segment,
-                segment_length,
-                ..
-            }) => SimError::DoorDoesNotFit {
-                door,
-                width,
-                wall,
-                segment,
-                length: segment_length,
-            },
-            Some(other) => SimError::InvalidGeometry {
-                entity: other.to_string(),
-                quantity: "plan",
-                value: f64::NAN,
-                expected: "a world whose doors sit in its walls",
-            },
-            None => SimError::InvalidGeometry {
-                entity: "world".into(),
-                quantity: "plan",
-                value: f64::NAN,
-                expected: "a reason for the failure",
-            },
-        }
-    }
 }
 
 /// Where a lap that left its route was: [`SimError::LapOffPlan`].

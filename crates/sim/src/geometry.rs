@@ -47,8 +47,8 @@
 //! wall from its polyline's first point, round a box from its first corner,
 //! round a circle from its +x point counter-clockwise).
 
-use crate::{SimError, WorldState};
-use worlds::{Shape, World};
+use crate::WorldState;
+use worlds::{Shape, ValidPlan};
 
 /// Height of every doorway (and door leaf), in metres, clipped to the wall's
 /// height. The world format has no door height; 2.0 m is a usual interior door.
@@ -180,42 +180,21 @@ struct Grid {
 }
 
 impl Plan {
-    /// The plan of `world`. Fails when an entity names a material the world
-    /// lacks, a door is on no wall or does not fit in it, or a size is not a
-    /// finite positive number.
-    pub fn new(world: &World) -> Result<Self, SimError> {
-        let material = |entity: String, name: &str| {
-            world
-                .materials
-                .iter()
-                .position(|m| m.name == name)
-                .ok_or_else(|| SimError::UnknownMaterial {
-                    entity,
-                    material: name.to_string(),
-                })
-        };
+    /// The plan of a valid world, from its [`ValidPlan`]: which wall
+    /// segment each door sits in, where its doorway cuts it and which wall
+    /// ends are joints are the world's one plan, and every size and name
+    /// was checked by validation, so nothing is checked again here.
+    pub fn new(valid: &ValidPlan<'_>) -> Self {
+        let world = valid.world();
+        let materials = valid.materials();
         let mut segments = Vec::new();
         let mut circles = Vec::new();
 
         // Which wall segment each door sits in, and which wall ends are
         // joints: the world's one plan.
-        let layout = worlds::plan::Plan::new(world).map_err(SimError::from_plan)?;
-        for door in &world.doors {
-            positive(&format!("door {:?}", door.name), "width", door.width)?;
-        }
+        let layout = valid.plan();
         for (w, wall) in world.walls.iter().enumerate() {
-            let entity = format!("wall {w}");
-            positive(&entity, "thickness", wall.thickness)?;
-            positive(&entity, "height", wall.height)?;
-            let m = material(entity.clone(), &wall.material)?;
-            if wall.points.len() < 2 {
-                return Err(SimError::InvalidGeometry {
-                    entity,
-                    quantity: "number of points",
-                    value: wall.points.len() as f64,
-                    expected: "at least 2",
-                });
-            }
+            let m = materials.walls[w];
             let pieces = wall_pieces(wall);
             let half = wall.thickness / 2.0;
             let door_h = DOOR_HEIGHT.min(wall.height);
@@ -238,7 +217,10 @@ impl Plan {
                 let gaps: Vec<(f64, f64, usize)> = piece
                     .doors
                     .iter()
-                    .filter_map(|&d| layout.doorway(d).map(|site| (site.start, site.end, d)))
+                    .map(|&d| {
+                        let site = valid.doorway(d);
+                        (site.start, site.end, d)
+                    })
                     .collect();
                 let point = |s: f64, side: f64| add(a, add(scale(e, s), scale(nrm, side * half)));
                 // The point `s` along the centre line and `off` metres to its left.
@@ -289,7 +271,7 @@ impl Plan {
                         solids.push((s, g0));
                     }
                     let door = &world.doors[d];
-                    let dm = material(format!("door {:?}", door.name), &door.material)?;
+                    let dm = materials.doors[d];
                     if wall.height > DOOR_HEIGHT + 1e-9 {
                         segments.extend(face(g0, g1, DOOR_HEIGHT, wall.height, m, Owner::Wall(w)));
                     }
@@ -334,10 +316,7 @@ impl Plan {
                 for &(g0, g1, d) in &gaps {
                     let door = &world.doors[d];
                     let Some(frame) = &door.frame else { continue };
-                    let fm = material(
-                        format!("door {:?}", door.name),
-                        frame.material.as_deref().unwrap_or(&door.material),
-                    )?;
+                    let fm = materials.frames[d];
                     let top = (door_h + frame.width).min(wall.height);
                     segments.extend(strip(g0 - frame.width, g0, frame.depth, (0.0, top), fm));
                     segments.extend(strip(g1, g1 + frame.width, frame.depth, (0.0, top), fm));
@@ -347,10 +326,7 @@ impl Plan {
                     }
                 }
                 if let Some(skirting) = &wall.skirting {
-                    let sm = match &skirting.material {
-                        Some(name) => material(format!("wall {w} skirting"), name)?,
-                        None => m,
-                    };
+                    let sm = materials.skirtings[w];
                     let z = (0.0, skirting.height.min(wall.height));
                     // Carried round corners of the polyline to the outer corner.
                     let reach = half + skirting.depth;
@@ -371,26 +347,13 @@ impl Plan {
         }
 
         for (f, item) in world.furniture.iter().enumerate() {
-            let entity = format!("furniture {:?}", item.name);
-            positive(&entity, "height", item.height)?;
-            if !(item.elevation.is_finite() && item.elevation >= 0.0) {
-                return Err(SimError::InvalidGeometry {
-                    entity,
-                    quantity: "elevation",
-                    value: item.elevation,
-                    expected: "a finite number >= 0",
-                });
-            }
-            let m = material(entity.clone(), &item.material)?;
+            let m = materials.furniture[f];
             match &item.shape {
                 Shape::Box {
                     centre,
                     size,
                     rotation_deg,
                 } => {
-                    positive(&entity, "size[0]", size[0])?;
-                    positive(&entity, "size[1]", size[1])?;
-                    finite(&entity, "rotation_deg", *rotation_deg)?;
                     let corners = box_corners(*centre, *size, rotation_deg.to_radians());
                     let mut u = 0.0;
                     for i in 0..4 {
@@ -410,7 +373,6 @@ impl Plan {
                     }
                 }
                 Shape::Cylinder { centre, radius } => {
-                    positive(&entity, "radius", *radius)?;
                     circles.push(Circle {
                         centre: *centre,
                         radius: *radius,
@@ -422,22 +384,9 @@ impl Plan {
                 }
             }
         }
-        for s in &segments {
-            for v in [s.a[0], s.a[1], s.b[0], s.b[1]] {
-                finite(&format!("{:?}", s.owner), "coordinate", v)?;
-            }
-        }
-        for c in &circles {
-            finite(&format!("{:?}", c.owner), "centre", c.centre[0])?;
-            finite(&format!("{:?}", c.owner), "centre", c.centre[1])?;
-        }
-        let mut people = Vec::new();
-        for (i, p) in world.people.iter().enumerate() {
-            let entity = format!("person {:?}", p.name);
-            positive(&entity, "radius", p.radius)?;
-            positive(&entity, "height", p.height)?;
-            people.push((p.radius, p.height, world.materials.len() + i));
-        }
+        let people = (world.people.iter().enumerate())
+            .map(|(i, p)| (p.radius, p.height, world.materials.len() + i))
+            .collect();
         let max_height = segments
             .iter()
             .map(|s| s.z_max)
@@ -451,14 +400,14 @@ impl Plan {
                 e[0].hypot(e[1])
             })
             .collect();
-        Ok(Self {
+        Self {
             segments,
             lengths,
             circles,
             grid,
             people,
             max_height,
-        })
+        }
     }
 
     /// The static vertical faces (walls, door leaves, boxes).
@@ -964,32 +913,6 @@ fn box_corners(centre: [f64; 2], size: [f64; 2], rotation: f64) -> [[f64; 2]; 4]
     let (hx, hy) = (size[0] / 2.0, size[1] / 2.0);
     [[-hx, -hy], [hx, -hy], [hx, hy], [-hx, hy]]
         .map(|[x, y]| [centre[0] + c * x - s * y, centre[1] + s * x + c * y])
-}
-
-fn positive(entity: &str, quantity: &'static str, value: f64) -> Result<(), SimError> {
-    if value.is_finite() && value > 0.0 {
-        Ok(())
-    } else {
-        Err(SimError::InvalidGeometry {
-            entity: entity.to_string(),
-            quantity,
-            value,
-            expected: "a finite number > 0",
-        })
-    }
-}
-
-fn finite(entity: &str, quantity: &'static str, value: f64) -> Result<(), SimError> {
-    if value.is_finite() {
-        Ok(())
-    } else {
-        Err(SimError::InvalidGeometry {
-            entity: entity.to_string(),
-            quantity,
-            value,
-            expected: "a finite number",
-        })
-    }
 }
 
 pub use crate::rooms::RoomIndex;

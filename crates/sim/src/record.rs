@@ -47,7 +47,7 @@ use observations::{Frame, GroundTruth, Locations, Observation, Pose2};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeSet;
 use std::sync::Arc;
-use worlds::{Route, Shape, World};
+use worlds::{Route, Shape, ValidPlan, World};
 
 /// When frames are taken.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
@@ -448,6 +448,8 @@ pub struct DriveReport {
 /// controller, the laps against their plan, the stops, the budget.
 pub struct Drive<'w> {
     world: &'w World,
+    /// The world's plan, validated once: the scene and the sensors build from it.
+    valid: ValidPlan<'w>,
     config: &'w SimConfig,
     route: &'w Route,
     laps: u32,
@@ -495,7 +497,7 @@ impl<'w> Drive<'w> {
         check_schedule(&config.frames)?;
         let route = select_route(world, config)?;
         // The one gate: everything below builds from a valid world's plan.
-        let walls = world
+        let valid = world
             .valid_plan()
             .map_err(|errors| SimError::InvalidWorld(Box::new(errors)))?;
         let laps = config.laps.unwrap_or_else(|| route.laps());
@@ -542,11 +544,11 @@ impl<'w> Drive<'w> {
         // The robot is put down near the route's start; its laps are
         // tracked from the route's start all the same.
         let mut noise = MotionNoise::new(robot, motion_seed(config.seed));
-        let mut scene = Scene::new(world, &walls, &robot.body, noise.start(start))?;
+        let mut scene = Scene::new(&valid, &robot.body, noise.start(start))?;
         scene.set_dt(robot.dt);
         if let Route::WallFollow { distance, .. } = route {
             // The follower passes by the doorways the plan's trace passes by.
-            scene.bridge_doorways(world, *distance);
+            scene.bridge_doorways(&valid, *distance);
         }
         let dt = scene.dt();
         let budget = Budget::new(route, &plan, laps, config, dt)?;
@@ -563,6 +565,7 @@ impl<'w> Drive<'w> {
         };
         let drive = Self {
             world,
+            valid,
             config,
             route,
             laps,
@@ -596,6 +599,12 @@ impl<'w> Drive<'w> {
             finished: false,
         };
         Ok((drive, first))
+    }
+
+    /// The world's validated plan, the drive's scene was built from (and
+    /// the sensors build from).
+    pub fn valid_plan(&self) -> &ValidPlan<'w> {
+        &self.valid
     }
 
     /// The route driven.
@@ -959,7 +968,7 @@ pub fn record(
 ) -> Result<RunSummary, SimError> {
     let (mut drive, first) = Drive::new(world, config)?;
     // Build the sensors first: a bad sensor configuration fails before the drive.
-    let suite = SensorSuite::new(world, &config.sensors)?;
+    let suite = SensorSuite::new(drive.valid_plan(), &config.sensors)?;
     // Stops are sensed on another core while the robot drives on.
     let controls = suite.camera_controls();
     let suite = Arc::new(suite);

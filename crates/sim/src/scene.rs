@@ -40,7 +40,7 @@ use crate::{SimError, WorldState};
 use observations::Pose2;
 use rapier3d::prelude::*;
 use serde::{Deserialize, Serialize};
-use worlds::{Shape, World};
+use worlds::{Shape, ValidPlan, World};
 
 /// The robot's body and drive limits. `Default` is a Nomad 200-like robot.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
@@ -156,20 +156,20 @@ fn upright_cylinder(radius: f64, height: f64) -> ColliderBuilder {
 }
 
 impl Scene {
-    /// Build the scene of `world` with the robot at `start`, from `plan`,
-    /// the world's plan as [`World::valid_plan`](worlds::World::valid_plan)
-    /// gives it: the world has been validated (every size finite and
+    /// Build the scene of the world `valid` is the plan of
+    /// ([`World::valid_plan`](worlds::World::valid_plan)), with the robot
+    /// at `start`: the world has been validated (every size finite and
     /// positive, every door placed), so nothing is checked again here.
     /// `body` is a checked configuration's ([`crate::config::check`]).
     ///
     /// Errors: fewer than 8 steering range sensors
     /// ([`SimError::InvalidGeometry`]).
     pub(crate) fn new(
-        world: &World,
-        plan: &worlds::plan::Plan,
+        valid: &ValidPlan<'_>,
         body: &RobotBody,
         start: Pose2,
     ) -> Result<Self, SimError> {
+        let (world, plan) = (valid.world(), valid.plan());
         if body.range_count < 8 {
             return Err(SimError::InvalidGeometry {
                 entity: "robot".into(),
@@ -225,14 +225,7 @@ impl Scene {
         }
         let mut door_leaves = Vec::with_capacity(world.doors.len());
         for (d, door) in world.doors.iter().enumerate() {
-            // A valid world's plan places every door; a plan that does not
-            // (not built by `valid_plan`) is refused, never misindexed.
-            let Some(site) = plan.doorway(d) else {
-                return Err(SimError::DoorNotOnWall {
-                    door: door.name.clone(),
-                    centre: door.centre,
-                });
-            };
+            let site = valid.doorway(d);
             let piece = &plan.pieces[site.piece];
             let wall = &world.walls[site.wall];
             let leaf = segment_cuboid(
@@ -350,15 +343,15 @@ impl Scene {
     /// does [`Scene::ahead_clearance`] see it). So the follower passes by
     /// the doorways the planned trace ([`worlds::route::obstacles_for`])
     /// passes by, whatever its readings make of the jambs, and enters the
-    /// others. Doorways are the world's [`worlds::plan::Plan`]'s; a door it
-    /// cannot place gets no bridge.
-    pub fn bridge_doorways(&mut self, world: &World, distance: f64) {
-        let plan = worlds::plan::Plan::lenient(world);
+    /// others. Doorways are the valid world's plan's.
+    pub fn bridge_doorways(&mut self, valid: &ValidPlan<'_>, distance: f64) {
+        let (world, plan) = (valid.world(), valid.plan());
         let open = WorldState::at(world, 0.0).doors_open;
         for (d, bridge) in self.bridges.iter_mut().enumerate() {
-            let Some(site) = plan.doorway(d).filter(|s| s.passed_by(distance)) else {
+            let site = valid.doorway(d);
+            if !site.passed_by(distance) {
                 continue;
-            };
+            }
             let piece = &plan.pieces[site.piece];
             let wall = &world.walls[site.wall];
             let at = |t: f64| {
@@ -584,9 +577,9 @@ mod tests {
             "overtake.toml",
         )
         .expect("parses");
-        let plan = world.valid_plan().expect("valid");
+        let valid = world.valid_plan().expect("valid");
         let start = Pose2::new(3.0, 2.1, 0.0);
-        let mut scene = Scene::new(&world, &plan, &RobotBody::default(), start).expect("builds");
+        let mut scene = Scene::new(&valid, &RobotBody::default(), start).expect("builds");
         for step in 0..100 {
             scene.apply_state(&world, &WorldState::at(&world, step as f64 * scene.dt()));
             scene.drive(0.0, 0.0);

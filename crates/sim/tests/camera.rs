@@ -124,7 +124,7 @@ const POSES: [(f64, f64, f64); 6] = [
 ];
 
 fn rings(world: &worlds::World, camera: CameraConfig, time: f64) -> Vec<Ring> {
-    let suite = SensorSuite::new(world, &camera_only(camera)).expect("builds");
+    let suite = SensorSuite::of_world(world, &camera_only(camera)).expect("builds");
     let state = WorldState::at(world, time);
     POSES
         .iter()
@@ -331,8 +331,8 @@ fn with_auto_exposure_half_and_double_the_light_settle_to_the_same_luminance() {
     let mut dim = world.clone();
     let mut sensors = camera_only(on.clone());
     sim::perturb::apply(&illumination(0.5, white), &mut dim, &mut sensors).unwrap();
-    let bright = SensorSuite::new(&world, &sensors).unwrap();
-    let dimmed = SensorSuite::new(&dim, &sensors).unwrap();
+    let bright = SensorSuite::of_world(&world, &sensors).unwrap();
+    let dimmed = SensorSuite::of_world(&dim, &sensors).unwrap();
     let pose = Pose2::new(2.0, 1.0, 0.4);
     let state = WorldState::at(&world, 0.0);
     let mut controls = bright.camera_controls().expect("on");
@@ -406,7 +406,7 @@ fn the_sun_moving_brightens_the_room_whose_window_faces_it_and_not_the_other() {
         ..CameraConfig::default()
     };
     let luma_at = |world: &worlds::World, pose: Pose2| {
-        let suite = SensorSuite::new(world, &camera_only(camera.clone())).unwrap();
+        let suite = SensorSuite::of_world(world, &camera_only(camera.clone())).unwrap();
         let frame = suite.capture(&WorldState::at(world, 0.0), pose, 1);
         mean_luma(&[frame.ring.unwrap()])
     };
@@ -474,7 +474,7 @@ fn a_lamp_switched_off_lowers_its_rooms_ambient_by_its_indirect_light_only() {
         time: 10.0,
         level: 0.0,
     }];
-    let suite = SensorSuite::new(&world, &camera_only(CameraConfig::default())).unwrap();
+    let suite = SensorSuite::of_world(&world, &camera_only(CameraConfig::default())).unwrap();
     let on = suite.room_ambient(&WorldState::at(&world, 5.0));
     let off = suite.room_ambient(&WorldState::at(&world, 15.0));
     // West: 5 m x 4 m under 2.5 m, 2 * 20 + 18 * 2.5 = 85 m^2 of surface;
@@ -513,7 +513,7 @@ fn a_lamp_switched_off_lowers_its_rooms_ambient_by_its_indirect_light_only() {
         ..CameraConfig::default()
     };
     let luma = |world: &worlds::World, time: f64| {
-        let suite = SensorSuite::new(world, &camera_only(camera.clone())).unwrap();
+        let suite = SensorSuite::of_world(world, &camera_only(camera.clone())).unwrap();
         let frame = suite.capture(&WorldState::at(world, time), Pose2::new(2.0, 2.0, 0.0), 1);
         mean_luma(&[frame.ring.unwrap()])
     };
@@ -553,7 +553,7 @@ fn a_window_is_a_bright_patch_on_its_wall_following_the_daylight() {
         ..CameraConfig::default()
     };
     let ring = |world: &worlds::World| {
-        let suite = SensorSuite::new(world, &camera_only(camera.clone())).unwrap();
+        let suite = SensorSuite::of_world(world, &camera_only(camera.clone())).unwrap();
         let pose = Pose2::new(2.5, 2.5, -std::f64::consts::FRAC_PI_2);
         suite
             .capture(&WorldState::at(world, 0.0), pose, 1)

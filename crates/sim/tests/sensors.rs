@@ -5,6 +5,7 @@
 //! (0, 0), (4, 0), (4, 3), (0, 3), 0.1 m thick, so its inner faces are at
 //! x = 0.05, x = 3.95, y = 0.05 and y = 2.95.
 
+mod common;
 use perception::Pose2;
 use sim::geometry::{Owner, Plan};
 use sim::sensors::shading::{linear_to_srgb, srgb_to_linear};
@@ -12,6 +13,18 @@ use sim::sensors::{
     CameraConfig, CompassConfig, LaserConfig, OdometryConfig, OdometryModel, SonarConfig,
 };
 use sim::{Perturbation, SensorConfig, SensorSuite, SimError, WorldState};
+
+/// The sensors of `world` (given a room and a route if it lacks them, as
+/// validation asks: [`common::with_room_and_route`]).
+fn sensors_of(world: &worlds::World, config: &SensorConfig) -> Result<SensorSuite, sim::SimError> {
+    SensorSuite::of_world(&common::with_room_and_route(world.clone()), config)
+}
+
+/// The ray-cast plan of `world` (given a room and a route if it lacks them).
+fn plan_of(world: &worlds::World) -> Plan {
+    let world = common::with_room_and_route(world.clone());
+    Plan::new(&world.valid_plan().expect("test world validates"))
+}
 
 /// The box room, grey (#808080) everywhere, with `extra` TOML appended.
 fn box_room(ambient: f64, extra: &str) -> worlds::World {
@@ -88,7 +101,7 @@ fn sonar_at(scan: &perception::SonarScan, bearing_deg: f64) -> Option<f64> {
 #[test]
 fn ray_hits_the_inner_face_of_the_far_wall() {
     let world = box_room(0.5, "");
-    let plan = Plan::new(&world).unwrap();
+    let plan = plan_of(&world);
     let view = plan.empty_view();
     // From (1, 1) along +x: the east wall's inner face x = 3.95, 2.95 m away.
     let hit = view
@@ -138,7 +151,7 @@ fn low_furniture_is_one_of_all_hits_and_can_be_skipped() {
         material = "grey"
         "#,
     );
-    let plan = Plan::new(&world).unwrap();
+    let plan = plan_of(&world);
     let view = plan.empty_view();
     let mut hits = Vec::new();
     // From (1, 1) along +x: the table's faces at x = 1.75 and 2.25 (0.75 and
@@ -181,7 +194,7 @@ fn doors_are_gaps_with_lintels_and_leaves_while_closed() {
         schedule = [{ time = 10.0, open = false }]
         "#,
     );
-    let plan = Plan::new(&world).unwrap();
+    let plan = plan_of(&world);
     let open = WorldState::at(&world, 0.0);
     let closed = WorldState::at(&world, 10.0);
     assert_eq!(open.doors_open, vec![true]);
@@ -234,25 +247,31 @@ fn bad_worlds_give_errors_that_name_the_entity() {
         material = "grey"
         "#,
     );
-    match Plan::new(&world) {
-        Err(SimError::DoorNotOnWall { door, centre }) => {
+    // The world is checked once, by validation, which names what is wrong.
+    let invalid = |world: &worlds::World| match sensors_of(world, &SensorConfig::default()) {
+        Err(SimError::InvalidWorld(errors)) => errors.errors,
+        Err(other) => panic!("expected InvalidWorld, got {other}"),
+        Ok(_) => panic!("expected InvalidWorld, got a suite"),
+    };
+    match invalid(&world).as_slice() {
+        [worlds::ValidationError::DoorNotOnWall { door, centre, .. }] => {
             assert_eq!(door, "nowhere");
-            assert_eq!(centre, [2.0, 1.5]);
+            assert_eq!(*centre, [2.0, 1.5]);
         }
         other => panic!("expected DoorNotOnWall, got {other:?}"),
     }
     let mut world = box_room(0.5, "");
     world.walls[0].material = "velvet".into();
-    match SensorSuite::new(&world, &SensorConfig::default()) {
-        Err(SimError::UnknownMaterial { entity, material }) => {
-            assert_eq!(entity, "wall 0");
-            assert_eq!(material, "velvet");
+    match invalid(&world).as_slice() {
+        [worlds::ValidationError::UnknownMaterial { entity, name, .. }] => {
+            assert_eq!(*entity, worlds::Entity::Wall(0));
+            assert_eq!(name, "velvet");
         }
         other => panic!("expected UnknownMaterial, got {other:?}"),
     }
     let mut config = SensorConfig::default();
     config.sonar.as_mut().unwrap().crosstalk_probability = 1.5;
-    match SensorSuite::new(&box_room(0.5, ""), &config) {
+    match sensors_of(&box_room(0.5, ""), &config) {
         Err(SimError::InvalidConfig { field, value, .. }) => {
             assert_eq!(field, "sonar.crosstalk_probability");
             assert_eq!(value, 1.5);
@@ -264,7 +283,7 @@ fn bad_worlds_give_errors_that_name_the_entity() {
     let camera = config.camera.as_mut().unwrap();
     (camera.elevation_top_deg, camera.elevation_bottom_deg) = (45.000_000_000_001, 45.0);
     camera.height = 1 << 16;
-    match SensorSuite::new(&box_room(0.5, ""), &config) {
+    match sensors_of(&box_room(0.5, ""), &config) {
         Err(SimError::InvalidConfig { field, value, .. }) => {
             assert_eq!(field, "camera.height");
             assert_eq!(value, 65536.0);
@@ -278,8 +297,8 @@ fn bad_worlds_give_errors_that_name_the_entity() {
 fn every_built_in_world_builds_a_sensor_suite_and_senses_its_route_start() {
     for name in worlds::builtin::names() {
         let world = worlds::builtin::get(name).unwrap();
-        let suite = SensorSuite::new(&world, &SensorConfig::default())
-            .unwrap_or_else(|e| panic!("{name}: {e}"));
+        let suite =
+            sensors_of(&world, &SensorConfig::default()).unwrap_or_else(|e| panic!("{name}: {e}"));
         if let Some(worlds::Route::WallFollow { start, .. }) = world.routes.first() {
             let pose = Pose2::new(
                 start.position[0],
@@ -348,7 +367,7 @@ fn ring_and_sonar_hits_match_pybullet_on_the_peer_plan() {
     // Sensor at (7.3, 7.6, 1.2), range 10 m (3-D), floor at z = 0, no ceiling;
     // ring azimuths i * 0.5 deg, elevations -19.5 + j deg.
     let world = peer_plan();
-    let plan = Plan::new(&world).unwrap();
+    let plan = plan_of(&world);
     let view = plan.empty_view();
     let (origin, z0, range) = ([7.3, 7.6], 1.2, 10.0);
     let mut hits = Vec::new();
@@ -442,7 +461,7 @@ fn one_colour_room_under_ambient_light_has_the_hand_computed_colour() {
     // linear, which encodes to 1.055 * 0.1079303^(1/2.4) - 0.055 = 0.362249,
     // times 255 = 92.37: code 92, for every pixel (walls, floor and ceiling).
     let world = box_room(0.5, "");
-    let suite = SensorSuite::new(&world, &ideal_config()).unwrap();
+    let suite = sensors_of(&world, &ideal_config()).unwrap();
     let ring = suite
         .capture(&WorldState::at(&world, 0.0), Pose2::new(2.0, 1.5, 0.3), 1)
         .ring
@@ -483,7 +502,7 @@ fn point_light_follows_inverse_square_and_lambert() {
         donut: None,
         ..CameraConfig::default()
     });
-    let suite = SensorSuite::new(&world, &config).unwrap();
+    let suite = sensors_of(&world, &config).unwrap();
     let ring = suite
         .capture(&WorldState::at(&world, 0.0), Pose2::new(2.0, 1.5, 0.0), 1)
         .ring
@@ -493,7 +512,7 @@ fn point_light_follows_inverse_square_and_lambert() {
     // Exposure 2 doubles the linear value: 0.1135361, code 95 (1.055 *
     // 0.1135361^(1/2.4) - 0.055 = 0.37136, * 255 = 94.7).
     config.camera.as_mut().unwrap().exposure = 2.0;
-    let suite = SensorSuite::new(&world, &config).unwrap();
+    let suite = sensors_of(&world, &config).unwrap();
     let ring = suite
         .capture(&WorldState::at(&world, 0.0), Pose2::new(2.0, 1.5, 0.0), 1)
         .ring
@@ -513,7 +532,7 @@ fn lights_off_darken_the_ring() {
         schedule = [{ time = 10.0, level = 0.0 }]
         "#,
     );
-    let suite = SensorSuite::new(&world, &SensorConfig::default()).unwrap();
+    let suite = sensors_of(&world, &SensorConfig::default()).unwrap();
     let pose = Pose2::new(1.0, 1.0, 0.0);
     let lit = suite
         .capture(&WorldState::at(&world, 0.0), pose, 3)
@@ -548,7 +567,7 @@ fn lights_off_darken_the_ring() {
         &mut config,
     )
     .unwrap();
-    let suite2 = SensorSuite::new(&world2, &config).unwrap();
+    let suite2 = sensors_of(&world2, &config).unwrap();
     let dark2 = suite2
         .capture(&WorldState::at(&world2, 0.0), pose, 3)
         .ring
@@ -582,7 +601,7 @@ fn low_furniture_occludes_only_low_elevations() {
     //   it, 0.497 m at the far edge: it lands on the crate's top: red.
     // - Row 31, e = -27.25 deg, tan = 0.51503: 0.485 m at the near face: red.
     let world = crate_room(0.6, "");
-    let suite = SensorSuite::new(&world, &ideal_config()).unwrap();
+    let suite = sensors_of(&world, &ideal_config()).unwrap();
     let ring = suite
         .capture(&WorldState::at(&world, 0.0), Pose2::new(1.0, 1.5, 0.0), 1)
         .ring
@@ -618,7 +637,7 @@ fn a_solids_top_is_lit_as_a_floor_at_its_height() {
         position = [2.2, 1.5, 1.5]
         "#,
     );
-    let suite = SensorSuite::new(&world, &ideal_config()).unwrap();
+    let suite = sensors_of(&world, &ideal_config()).unwrap();
     let ring = suite
         .capture(&WorldState::at(&world, 0.0), Pose2::new(1.0, 1.5, 0.0), 1)
         .ring
@@ -632,7 +651,7 @@ fn donut_maps_radius_to_elevation() {
     let world = box_room(0.5, "");
     let mut config = ideal_config();
     config.camera.as_mut().unwrap().donut = Some(sim::sensors::DonutConfig::default());
-    let suite = SensorSuite::new(&world, &config).unwrap();
+    let suite = sensors_of(&world, &config).unwrap();
     let captured = suite.capture(&WorldState::at(&world, 0.0), Pose2::new(2.0, 1.5, 0.0), 1);
     let donut = captured.donut.unwrap();
     assert_eq!(donut.size, 256);
@@ -660,7 +679,7 @@ fn sonar_without_faults_reads_the_geometric_distances() {
     // From (1, 1) the inner faces are 2.95 m east, 1.95 m north, 0.95 m west
     // and 0.95 m south; the cone's axis ray is the shortest of its five.
     let world = box_room(0.5, "");
-    let suite = SensorSuite::new(&world, &ideal_config()).unwrap();
+    let suite = sensors_of(&world, &ideal_config()).unwrap();
     let scan = suite
         .capture(&WorldState::at(&world, 0.0), Pose2::new(1.0, 1.0, 0.7), 9)
         .sonar
@@ -685,7 +704,7 @@ fn sonar_without_faults_reads_the_geometric_distances() {
     // on the axis): the same readings.
     let mut config = ideal_config();
     config.sonar.as_mut().unwrap().specular = true;
-    let suite = SensorSuite::new(&world, &config).unwrap();
+    let suite = sensors_of(&world, &config).unwrap();
     let scan = suite
         .capture(&WorldState::at(&world, 0.0), Pose2::new(1.0, 1.0, 0.7), 9)
         .sonar
@@ -724,7 +743,7 @@ fn specular_wall_at_grazing_incidence_gives_no_echo_or_a_long_one() {
     let world = corridor();
     let mut config = ideal_config();
     let pose = Pose2::new(1.0, 1.0, 0.0);
-    let ideal = SensorSuite::new(&world, &config)
+    let ideal = sensors_of(&world, &config)
         .unwrap()
         .capture(&WorldState::at(&world, 0.0), pose, 1)
         .sonar
@@ -732,7 +751,7 @@ fn specular_wall_at_grazing_incidence_gives_no_echo_or_a_long_one() {
     let r = sonar_at(&ideal, 10.0).unwrap();
     assert!((r - 0.95 / 22.5f64.to_radians().sin()).abs() < 1e-9, "{r}");
     config.sonar.as_mut().unwrap().specular = true;
-    let specular = SensorSuite::new(&world, &config)
+    let specular = sensors_of(&world, &config)
         .unwrap()
         .capture(&WorldState::at(&world, 0.0), pose, 1)
         .sonar
@@ -746,7 +765,7 @@ fn specular_wall_at_grazing_incidence_gives_no_echo_or_a_long_one() {
     // A non-specular (rough) wall echoes at any incidence.
     let mut rough = world.clone();
     rough.materials[0].acoustic.specular = false;
-    let scan = SensorSuite::new(&rough, &config)
+    let scan = sensors_of(&rough, &config)
         .unwrap()
         .capture(&WorldState::at(&rough, 0.0), pose, 1)
         .sonar
@@ -774,7 +793,7 @@ fn corner_reflector_returns_a_long_echo() {
     sonar.specular = true;
     sonar.rays_per_beam = 1;
     sonar.receive_radius = 3.0;
-    let suite = SensorSuite::new(&world, &config).unwrap();
+    let suite = sensors_of(&world, &config).unwrap();
     let scan = suite
         .capture(&WorldState::at(&world, 0.0), Pose2::new(2.0, 2.0, 0.0), 1)
         .sonar
@@ -789,7 +808,7 @@ fn crosstalk_at_probability_zero_changes_nothing_and_at_one_reads_a_neighbour() 
     let world = box_room(0.5, "");
     let pose = Pose2::new(1.3, 0.8, 0.0);
     let state = WorldState::at(&world, 0.0);
-    let ideal = SensorSuite::new(&world, &ideal_config())
+    let ideal = sensors_of(&world, &ideal_config())
         .unwrap()
         .capture(&state, pose, 5)
         .sonar
@@ -798,7 +817,7 @@ fn crosstalk_at_probability_zero_changes_nothing_and_at_one_reads_a_neighbour() 
     // compare noise-on scans with p = 0 across two different noise-free baselines.
     let mut config = ideal_config();
     config.sonar.as_mut().unwrap().crosstalk_probability = 0.0;
-    let p0 = SensorSuite::new(&world, &config)
+    let p0 = sensors_of(&world, &config)
         .unwrap()
         .capture(&state, pose, 5)
         .sonar
@@ -806,7 +825,7 @@ fn crosstalk_at_probability_zero_changes_nothing_and_at_one_reads_a_neighbour() 
     assert_eq!(p0, ideal);
     // Probability 1: every reading is its left or right neighbour's (same set).
     config.sonar.as_mut().unwrap().crosstalk_probability = 1.0;
-    let p1 = SensorSuite::new(&world, &config)
+    let p1 = sensors_of(&world, &config)
         .unwrap()
         .capture(&state, pose, 5)
         .sonar
@@ -825,13 +844,13 @@ fn crosstalk_at_probability_zero_changes_nothing_and_at_one_reads_a_neighbour() 
     // Noise on, cross-talk 0 vs 1e-300 (never fires): identical bits.
     config.sonar.as_mut().unwrap().range_noise_sigma = 0.05;
     config.sonar.as_mut().unwrap().crosstalk_probability = 0.0;
-    let a = SensorSuite::new(&world, &config)
+    let a = sensors_of(&world, &config)
         .unwrap()
         .capture(&state, pose, 5)
         .sonar
         .unwrap();
     config.sonar.as_mut().unwrap().crosstalk_probability = 1e-300;
-    let b = SensorSuite::new(&world, &config)
+    let b = sensors_of(&world, &config)
         .unwrap()
         .capture(&state, pose, 5)
         .sonar
@@ -849,7 +868,7 @@ fn sonar_range_limits_and_noise() {
     // Along the corridor the end wall is 19.95 m away, beyond 6.5 m; the
     // cone's edge rays (+-12.5 deg) meet the side walls at 0.95 / sin(12.5
     // deg) = 4.389215 m, within range: that is the reading.
-    let scan = SensorSuite::new(&world, &config)
+    let scan = sensors_of(&world, &config)
         .unwrap()
         .capture(&state, pose, 1)
         .sonar
@@ -857,7 +876,7 @@ fn sonar_range_limits_and_noise() {
     assert!((sonar_at(&scan, 0.0).unwrap() - 4.389_215).abs() < 1e-6);
     // With a 4 m maximum range, no echo.
     config.sonar.as_mut().unwrap().max_range = 4.0;
-    let scan = SensorSuite::new(&world, &config)
+    let scan = sensors_of(&world, &config)
         .unwrap()
         .capture(&state, pose, 1)
         .sonar
@@ -866,7 +885,7 @@ fn sonar_range_limits_and_noise() {
     config.sonar.as_mut().unwrap().max_range = 6.5;
     // A min range of 1.0 m: the side walls at 0.95 m read 1.0 m.
     config.sonar.as_mut().unwrap().min_range = 1.0;
-    let scan = SensorSuite::new(&world, &config)
+    let scan = sensors_of(&world, &config)
         .unwrap()
         .capture(&state, pose, 1)
         .sonar
@@ -875,7 +894,7 @@ fn sonar_range_limits_and_noise() {
     // Noise of 0.02 m: readings differ from ideal, by a few sigma at most.
     config.sonar.as_mut().unwrap().min_range = 0.15;
     config.sonar.as_mut().unwrap().range_noise_sigma = 0.02;
-    let scan = SensorSuite::new(&world, &config)
+    let scan = sensors_of(&world, &config)
         .unwrap()
         .capture(&state, pose, 1)
         .sonar
@@ -891,7 +910,7 @@ fn laser_without_noise_reads_the_geometric_distances() {
     // From (1, 1) heading 90 deg: beam 90 (angle 0) looks +y at 1.95 m; beam
     // 0 (angle -90 deg) looks +x at 2.95 m; beam 180 looks -x at 0.95 m.
     let world = box_room(0.5, "");
-    let suite = SensorSuite::new(&world, &ideal_config()).unwrap();
+    let suite = sensors_of(&world, &ideal_config()).unwrap();
     let laser = suite
         .capture(
             &WorldState::at(&world, 0.0),
@@ -911,7 +930,7 @@ fn laser_without_noise_reads_the_geometric_distances() {
 fn compass_noise_off_reads_the_heading_and_on_scatters_it() {
     let world = box_room(0.5, "");
     let state = WorldState::at(&world, 0.0);
-    let suite = SensorSuite::new(&world, &ideal_config()).unwrap();
+    let suite = sensors_of(&world, &ideal_config()).unwrap();
     assert_eq!(
         suite.capture(&state, Pose2::new(1.0, 1.0, 0.7), 4).compass,
         0.7
@@ -919,7 +938,7 @@ fn compass_noise_off_reads_the_heading_and_on_scatters_it() {
     let mut config = ideal_config();
     config.compass.noise_sigma = 0.02;
     config.compass.bias = 0.1;
-    let suite = SensorSuite::new(&world, &config).unwrap();
+    let suite = sensors_of(&world, &config).unwrap();
     let errors: Vec<f64> = (0..200)
         .map(|s| suite.capture(&state, Pose2::new(1.0, 1.0, 0.7), s).compass - 0.7)
         .collect();
@@ -1001,7 +1020,7 @@ fn busy_world() -> worlds::World {
 #[test]
 fn same_frame_seed_gives_the_same_bits_and_another_seed_differs() {
     let world = busy_world();
-    let suite = SensorSuite::new(&world, &SensorConfig::default()).unwrap();
+    let suite = sensors_of(&world, &SensorConfig::default()).unwrap();
     let state = WorldState::at(&world, 2.0);
     let pose = Pose2::new(1.2, 1.1, 0.4);
     let a = suite.capture(&state, pose, 42);
@@ -1017,7 +1036,7 @@ fn same_frame_seed_gives_the_same_bits_and_another_seed_differs() {
 fn capture_on_one_and_two_threads_is_identical() {
     use rayon::prelude::*;
     let world = busy_world();
-    let suite = SensorSuite::new(&world, &SensorConfig::default()).unwrap();
+    let suite = sensors_of(&world, &SensorConfig::default()).unwrap();
     let frames = |threads: usize| {
         rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
@@ -1122,15 +1141,15 @@ fn a_person_away_by_their_schedule_is_neither_seen_nor_sensed() {
         [[people]]
         name = "p"
         path = [[3.0, 1.5], [3.0, 1.6]]
-        speed = 0.0
+        speed = 0.01
         clothing = "#a03020"
         schedule = [{ time = 10, activity = "away" }, { time = 20, activity = "stand" }]
         "##;
     let with = box_room(0.4, person);
     let without = box_room(0.4, "");
     let config = ideal_config();
-    let suite = SensorSuite::new(&with, &config).unwrap();
-    let empty = SensorSuite::new(&without, &config).unwrap();
+    let suite = sensors_of(&with, &config).unwrap();
+    let empty = sensors_of(&without, &config).unwrap();
     let pose = Pose2::new(1.0, 1.5, 0.0);
     let alone = empty.capture(&WorldState::at(&without, 0.0), pose, 3);
     for (t, away) in [(5.0, false), (15.0, true), (25.0, false)] {

@@ -90,6 +90,7 @@ pub use model::{
     LocationGrid, Material, Person, PersonEvent, Point, Room, Route, Shape, Side, Srgb, StartPose,
     StripeDirection, Texture, Wall, Window, World,
 };
+pub use plan::{MaterialIndices, ValidPlan};
 pub use validate::{FOLLOW_MARGIN, MAX_COORDINATE, OVERLAP_TOLERANCE};
 // Acoustics, building features and doors that lead somewhere.
 pub use error::ValidationWarning;

@@ -41,9 +41,11 @@
 //! A plan is built from a world whose numbers are sound; [`Plan::new`]
 //! reports the placement errors [`crate::World::validate`] reports (it runs
 //! this same code), so a valid world always has a plan.
-//! [`crate::World::valid_plan`] is the gate the simulator uses: the plan of
-//! a world that passed validation's building checks, after which no stage
-//! checks a size or a placement again.
+//! [`crate::World::valid_plan`] is the gate the simulator uses: a
+//! [`ValidPlan`], the plan of a world that passed validation's building
+//! checks with every material name resolved, after which no stage checks a
+//! size, a name or a placement again. Only validation makes one, so a stage
+//! that takes a `&ValidPlan` cannot be handed an unchecked world.
 
 use crate::error::ValidationError;
 use crate::geometry::{distance, dot, scale, sub};
@@ -185,6 +187,97 @@ impl Plan {
     /// The pieces of wall `wall`, in polyline order.
     pub fn pieces_of(&self, wall: usize) -> impl Iterator<Item = &WallPiece> + '_ {
         self.pieces.iter().filter(move |p| p.wall == wall)
+    }
+}
+
+/// A world that passed validation's building checks (numbers, names,
+/// shapes, placement), with its [`Plan`], every door's [`Doorway`] and
+/// every material name resolved to its index in `world.materials`: what
+/// [`crate::World::valid_plan`] gives. Its fields are private and only
+/// validation builds one, so holding one is the proof that the world was
+/// checked: every number finite and in range, every name known, every door
+/// in its wall.
+#[derive(Clone, Debug)]
+pub struct ValidPlan<'w> {
+    world: &'w World,
+    plan: Plan,
+    doorways: Vec<Doorway>,
+    materials: MaterialIndices,
+}
+
+/// Each material a valid world's entities name, as an index into
+/// `world.materials`, resolved once by validation's name check.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct MaterialIndices {
+    /// Each wall's material, indexed like `world.walls`.
+    pub walls: Vec<usize>,
+    /// Each wall's skirting material (the skirting's own, else the wall's),
+    /// indexed like `world.walls`.
+    pub skirtings: Vec<usize>,
+    /// Each door's material, indexed like `world.doors`.
+    pub doors: Vec<usize>,
+    /// Each door's frame material (the frame's own, else the door's),
+    /// indexed like `world.doors`.
+    pub frames: Vec<usize>,
+    /// Each furniture piece's material, indexed like `world.furniture`.
+    pub furniture: Vec<usize>,
+    /// Each room's floor material, indexed like `world.rooms`.
+    pub floors: Vec<usize>,
+    /// Each room's ceiling material, indexed like `world.rooms`.
+    pub ceilings: Vec<usize>,
+}
+
+impl<'w> ValidPlan<'w> {
+    /// Validation's checks passed: `plan` is `world`'s plan and `materials`
+    /// its names resolved. Fails (as validation reports it) only if a door
+    /// has no doorway, which [`Plan::new`] already refuses.
+    pub(crate) fn new(
+        world: &'w World,
+        plan: Plan,
+        materials: MaterialIndices,
+    ) -> Result<Self, Vec<ValidationError>> {
+        let mut doorways = Vec::with_capacity(world.doors.len());
+        for (door, site) in world.doors.iter().zip(&plan.doorways) {
+            match site {
+                Some(site) => doorways.push(*site),
+                None => {
+                    return Err(vec![ValidationError::DoorNotOnWall {
+                        door: door.name.clone(),
+                        centre: door.centre,
+                        wall: None,
+                        distance: f64::INFINITY,
+                        tolerance: DOOR_TOLERANCE,
+                    }]);
+                }
+            }
+        }
+        Ok(Self {
+            world,
+            plan,
+            doorways,
+            materials,
+        })
+    }
+
+    /// The world that was validated.
+    pub fn world(&self) -> &'w World {
+        self.world
+    }
+
+    /// Its walls cut for their doors.
+    pub fn plan(&self) -> &Plan {
+        &self.plan
+    }
+
+    /// Where door `door` (an index into `world.doors`) sits: every door of
+    /// a valid world has its doorway.
+    pub fn doorway(&self, door: usize) -> &Doorway {
+        &self.doorways[door]
+    }
+
+    /// Every material name, resolved.
+    pub fn materials(&self) -> &MaterialIndices {
+        &self.materials
     }
 }
 

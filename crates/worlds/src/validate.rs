@@ -47,6 +47,7 @@ use crate::geometry::{
     segment_distance, signed_area,
 };
 use crate::model::{Door, Point, Route, Shape, Texture, World};
+use crate::plan::{MaterialIndices, ValidPlan};
 use crate::ranges::{self, Range};
 use crate::route::{Obstacle, nearest_on_side, obstacles_at_start, trace};
 use crate::topology::{door_placement, door_rooms, room_at};
@@ -80,9 +81,10 @@ impl World {
         }
     }
 
-    /// The world's [`Plan`](crate::plan::Plan), once the world is sound as
-    /// a building: the one gate the simulator passes a world through
-    /// before it builds anything from it. It runs checks 1 to 4 of
+    /// The world's [`ValidPlan`]: its [`Plan`](crate::plan::Plan) and its
+    /// material names resolved, once the world is sound as a building:
+    /// the one gate the simulator passes a world through before it builds
+    /// anything from it. It runs checks 1 to 4 of
     /// [`World::validate`] (numbers, names, shapes, placement), so with
     /// `Ok` every number the plan's stages read is finite and in range
     /// (coordinates, wall thickness and height, door widths, furniture's
@@ -92,16 +94,20 @@ impl World {
     /// perturbation may close a door a route passes through, which
     /// validation refuses and a drive reports as the robot stuck there).
     /// `Err` lists every problem found, as [`World::validate`] does.
-    pub fn valid_plan(&self) -> Result<crate::plan::Plan, ValidationErrors> {
+    pub fn valid_plan(&self) -> Result<ValidPlan<'_>, ValidationErrors> {
         let (check, _) = self.building_checks();
-        // Placement built the plan whenever it found nothing wrong.
-        let errors = match (check.errors.is_empty(), check.plan) {
-            (true, Some(plan)) => return Ok(plan),
-            (true, None) => match crate::plan::Plan::new(self) {
-                Ok(plan) => return Ok(plan),
+        let errors = if check.errors.is_empty() {
+            // Placement built the plan (it runs whenever the numbers are sound).
+            let plan = match check.plan {
+                Some(plan) => Ok(plan),
+                None => crate::plan::Plan::new(self),
+            };
+            match plan.and_then(|plan| ValidPlan::new(self, plan, check.materials)) {
+                Ok(valid) => return Ok(valid),
                 Err(errors) => errors,
-            },
-            (false, _) => check.errors,
+            }
+        } else {
+            check.errors
         };
         Err(ValidationErrors {
             source: None,
@@ -163,6 +169,8 @@ struct Checker {
     errors: Vec<ValidationError>,
     /// The plan placement built, when the doors fit it.
     plan: Option<crate::plan::Plan>,
+    /// Every material name resolved (meaningful only without errors).
+    materials: MaterialIndices,
 }
 
 impl Checker {
@@ -410,39 +418,63 @@ impl Checker {
     }
 
     fn names(&mut self, world: &World) {
-        let known: Vec<String> = world.materials.iter().map(|m| m.name.clone()).collect();
+        let index: HashMap<&str, usize> = world
+            .materials
+            .iter()
+            .enumerate()
+            .rev() // a duplicated name resolves to its first (and is reported)
+            .map(|(i, m)| (m.name.as_str(), i))
+            .collect();
+        // The material's index, or the error pushed (and 0: `materials` is
+        // handed out only when nothing is wrong).
         let material = |checker: &mut Checker, entity: Entity, field: &'static str, name: &str| {
-            if !known.iter().any(|k| k == name) {
+            index.get(name).copied().unwrap_or_else(|| {
                 checker.push(ValidationError::UnknownMaterial {
                     entity,
                     field,
                     name: name.to_string(),
-                    known: known.clone(),
+                    known: world.materials.iter().map(|m| m.name.clone()).collect(),
                 });
-            }
+                0
+            })
         };
+        let mut resolved = MaterialIndices::default();
         for (i, wall) in world.walls.iter().enumerate() {
-            material(self, Entity::Wall(i), "material", &wall.material);
-            if let Some(name) = wall.skirting.as_ref().and_then(|s| s.material.as_ref()) {
-                material(self, Entity::Wall(i), "skirting.material", name);
-            }
+            let m = material(self, Entity::Wall(i), "material", &wall.material);
+            resolved.walls.push(m);
+            let skirting = wall.skirting.as_ref().and_then(|s| s.material.as_ref());
+            resolved.skirtings.push(match skirting {
+                Some(name) => material(self, Entity::Wall(i), "skirting.material", name),
+                None => m,
+            });
         }
         for door in &world.doors {
             let e = Entity::Door(door.name.clone());
-            material(self, e.clone(), "material", &door.material);
-            if let Some(name) = door.frame.as_ref().and_then(|f| f.material.as_ref()) {
-                material(self, e, "frame.material", name);
-            }
+            let m = material(self, e.clone(), "material", &door.material);
+            resolved.doors.push(m);
+            resolved.frames.push(
+                match door.frame.as_ref().and_then(|f| f.material.as_ref()) {
+                    Some(name) => material(self, e, "frame.material", name),
+                    None => m,
+                },
+            );
         }
         for piece in &world.furniture {
             let e = Entity::Furniture(piece.name.clone());
-            material(self, e, "material", &piece.material);
+            resolved
+                .furniture
+                .push(material(self, e, "material", &piece.material));
         }
         for room in &world.rooms {
             let e = Entity::Room(room.name.clone());
-            material(self, e.clone(), "floor", &room.floor);
-            material(self, e, "ceiling", &room.ceiling);
+            resolved
+                .floors
+                .push(material(self, e.clone(), "floor", &room.floor));
+            resolved
+                .ceilings
+                .push(material(self, e, "ceiling", &room.ceiling));
         }
+        self.materials = resolved;
         self.duplicates(
             "materials",
             world.materials.iter().map(|m| m.name.as_str()),

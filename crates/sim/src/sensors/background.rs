@@ -257,7 +257,8 @@ mod tests {
     #[test]
     fn background_frames_are_the_direct_frames_in_order() {
         let world = worlds::builtin::get("duckett-a").expect("built in");
-        let suite = Arc::new(SensorSuite::new(&world, &SensorConfig::default()).expect("builds"));
+        let suite =
+            Arc::new(SensorSuite::of_world(&world, &SensorConfig::default()).expect("builds"));
         let world = Arc::new(world);
         let jobs: Vec<Job> = (0..6)
             .map(|i| Job {
@@ -288,7 +289,8 @@ mod tests {
     #[test]
     fn an_abandoned_run_ends_its_thread() {
         let world = worlds::builtin::get("duckett-a").expect("built in");
-        let suite = Arc::new(SensorSuite::new(&world, &SensorConfig::default()).expect("builds"));
+        let suite =
+            Arc::new(SensorSuite::of_world(&world, &SensorConfig::default()).expect("builds"));
         let sensing = BackgroundSensing::start(suite, Arc::new(world));
         for i in 0..3 {
             sensing.push(Job {

@@ -12,7 +12,8 @@
 //! `false`) it is off and the reading is the ideal one exactly.
 //!
 //! Use:
-//! - `SensorSuite::new(&world, &config)` once per run (builds the plan index,
+//! - `SensorSuite::of_world(&world, &config)` (or `new` with a drive's
+//!   validated plan) once per run (builds the plan index,
 //!   room raster and light lists: a few ms), then `capture(&state, true_pose,
 //!   frame_seed)` per frame; `&self` only, Send + Sync, parallel-safe.
 //! - `Captured.compass` is the noisy compass heading (rad, CCW from world x);
@@ -143,66 +144,33 @@ pub(crate) struct Acoustics {
 }
 
 impl SensorSuite {
-    /// The sensors `config` describes, in `world`. Fails on a configuration
-    /// value out of range, or on a world whose geometry or materials the
-    /// sensors cannot use (see [`Plan::new`]).
-    pub fn new(world: &worlds::World, config: &SensorConfig) -> Result<Self, SimError> {
+    /// The sensors `config` describes, in the world `valid` is the plan of
+    /// (its geometry, materials, rooms and lights were checked by
+    /// validation, so nothing of the world is checked again here). Fails
+    /// only on a configuration value out of range.
+    pub fn new(valid: &worlds::ValidPlan<'_>, config: &SensorConfig) -> Result<Self, SimError> {
         validate(config)?;
-        let plan = Plan::new(world)?;
+        let world = valid.world();
+        let plan = Plan::new(valid);
         let rooms = RoomIndex::new(world);
-        let material = |entity: String, name: &str| {
-            world
-                .materials
-                .iter()
-                .position(|m| m.name == name)
-                .ok_or_else(|| SimError::UnknownMaterial {
-                    entity,
-                    material: name.to_string(),
-                })
-        };
-        let mut room_surfaces = Vec::new();
-        for room in &world.rooms {
-            let entity = format!("room {:?}", room.name);
-            let floor = material(entity.clone(), &room.floor)?;
-            let ceiling = material(entity.clone(), &room.ceiling)?;
-            if !(room.ceiling_height.is_finite() && room.ceiling_height > 0.0) {
-                return Err(SimError::InvalidGeometry {
-                    entity,
-                    quantity: "ceiling_height",
-                    value: room.ceiling_height,
-                    expected: "a finite number > 0",
-                });
-            }
-            room_surfaces.push((floor, ceiling, room.ceiling_height));
-        }
-        let mut appearances = Vec::new();
-        let mut acoustics = Vec::new();
-        for m in &world.materials {
-            appearances.push(Appearance::of(m)?);
-            let critical = m.acoustic.critical_angle_deg;
-            if !(critical.is_finite() && (0.0..=90.0).contains(&critical)) {
-                return Err(SimError::InvalidGeometry {
-                    entity: format!("material {:?}", m.name),
-                    quantity: "acoustic.critical_angle_deg",
-                    value: critical,
-                    expected: "a number in 0..90",
-                });
-            }
-            let relief = m.acoustic.relief();
-            if !(relief.is_finite() && relief >= 0.0) {
-                return Err(SimError::InvalidGeometry {
-                    entity: format!("material {:?}", m.name),
-                    quantity: "acoustic.relief",
-                    value: relief,
-                    expected: "a finite number >= 0",
-                });
-            }
-            acoustics.push(Acoustics {
+        let materials = valid.materials();
+        let room_surfaces = (world.rooms.iter().enumerate())
+            .map(|(r, room)| {
+                (
+                    materials.floors[r],
+                    materials.ceilings[r],
+                    room.ceiling_height,
+                )
+            })
+            .collect();
+        let mut appearances: Vec<Appearance> = world.materials.iter().map(Appearance::of).collect();
+        let mut acoustics: Vec<Acoustics> = (world.materials.iter())
+            .map(|m| Acoustics {
                 specular: m.acoustic.specular,
-                cos_critical: critical.to_radians().cos(),
-                relief,
-            });
-        }
+                cos_critical: m.acoustic.critical_angle_deg.to_radians().cos(),
+                relief: m.acoustic.relief(),
+            })
+            .collect();
         for p in &world.people {
             appearances.push(Appearance::plain(p.clothing));
             // Clothing scatters sound: people echo at any incidence.
@@ -211,19 +179,6 @@ impl SensorSuite {
                 cos_critical: 0.0,
                 relief: 0.0,
             });
-        }
-        for (i, l) in world.lights.iter().enumerate() {
-            let ok = l.position.iter().all(|v| v.is_finite())
-                && l.intensity.is_finite()
-                && l.intensity >= 0.0;
-            if !ok {
-                return Err(SimError::InvalidGeometry {
-                    entity: format!("light {:?} ({i})", l.name),
-                    quantity: "position or intensity",
-                    value: l.intensity,
-                    expected: "a finite position and an intensity >= 0",
-                });
-            }
         }
         // Every surface coordinate the camera can see lies in one box: plan
         // x and y (floors, caps), distance along a wall and height (walls).
@@ -286,6 +241,18 @@ impl SensorSuite {
             sonar_rays,
             reach,
         })
+    }
+
+    /// The sensors `config` describes, in `world`, validated here
+    /// ([`worlds::World::valid_plan`]): [`SensorSuite::new`] for a world
+    /// not yet checked. Fails on a world that does not validate
+    /// ([`SimError::InvalidWorld`], every problem named) or a configuration
+    /// value out of range.
+    pub fn of_world(world: &worlds::World, config: &SensorConfig) -> Result<Self, SimError> {
+        let valid = world
+            .valid_plan()
+            .map_err(|errors| SimError::InvalidWorld(Box::new(errors)))?;
+        Self::new(&valid, config)
     }
 
     /// The configuration the suite was built with.
@@ -777,8 +744,8 @@ mod tests {
             if let Some(camera) = &mut on.camera {
                 camera.auto_exposure = Some(AutoExposure::default());
             }
-            let plain = SensorSuite::new(&world, &off).expect("builds");
-            let auto = SensorSuite::new(&world, &on).expect("builds");
+            let plain = SensorSuite::of_world(&world, &off).expect("builds");
+            let auto = SensorSuite::of_world(&world, &on).expect("builds");
             let state = WorldState::at(&world, 5.0);
             let pose = Pose2::new(2.0, 7.0, 0.5);
             let want = plain.capture(&state, pose, 9);
@@ -799,7 +766,7 @@ mod tests {
         // the same library calls).
         for name in ["duckett-c", "ulrich-apartment"] {
             let world = worlds::builtin::get(name).expect("built in");
-            let suite = SensorSuite::new(&world, &SensorConfig::default()).expect("builds");
+            let suite = SensorSuite::of_world(&world, &SensorConfig::default()).expect("builds");
             let state = WorldState::at(&world, 5.0);
             for k in 0..3 {
                 let pose = Pose2::new(1.0 + 0.5 * k as f64, 1.2, 0.7 * k as f64);

@@ -616,9 +616,9 @@ mod tests {
     #[test]
     fn rays_point_along_their_angles_and_turn_clockwise() {
         let config = SonarConfig::default();
-        let world: worlds::World = toml::from_str(r#"name = "empty""#).unwrap();
-        let plan = Plan::new(&world).unwrap();
-        let rays = SonarRays::new(&config, &plan, 0);
+        let world = worlds::builtin::get("duckett-a").unwrap();
+        let plan = Plan::new(&world.valid_plan().unwrap());
+        let rays = SonarRays::new(&config, &plan, world.doors.len());
         // Transducer 4 of set 0 points at 4 * 22.5 = 90 degrees: (0, 1) to
         // an ulp; set 2 of transducer 0 at 2 * 2.5 = 5 degrees.
         let axis = rays.axes[4 * config.sets];

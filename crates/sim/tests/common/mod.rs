@@ -214,3 +214,33 @@ pub fn wall_distance(world: &World, p: [f64; 2]) -> f64 {
     }
     best
 }
+
+/// `world` with what validation asks of every world and a sensor test
+/// does not need: a room over the whole plan when it has none, and a
+/// waypoint route when it has none (validation's building checks, which
+/// the sensors are built behind, ask for at least one of each).
+pub fn with_room_and_route(mut world: World) -> World {
+    let material = world.materials[0].name.clone();
+    let extra: World = toml::from_str(&format!(
+        r#"
+        name = "extra"
+        [[rooms]]
+        name = "everywhere"
+        polygon = [[-1000, -1000], [1000, -1000], [1000, 1000], [-1000, 1000]]
+        floor = "{material}"
+        ceiling = "{material}"
+        [[routes]]
+        kind = "waypoints"
+        name = "unused"
+        points = [[0, 0], [1, 0]]
+        "#
+    ))
+    .expect("the extra parses");
+    if world.rooms.is_empty() {
+        world.rooms = extra.rooms;
+    }
+    if world.routes.is_empty() {
+        world.routes = extra.routes;
+    }
+    world
+}

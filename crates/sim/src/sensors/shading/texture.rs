@@ -3,7 +3,6 @@
 //! with a poster.
 
 use super::srgb::linear;
-use crate::SimError;
 use worlds::{Srgb, StripeDirection, Texture};
 
 /// A material's appearance in linear light.
@@ -130,21 +129,11 @@ pub enum Pattern {
 }
 
 impl Appearance {
-    /// The appearance of a world material.
-    pub fn of(material: &worlds::Material) -> Result<Self, SimError> {
-        let entity = || format!("material {:?}", material.name);
-        let check = |quantity: &'static str, value: f64, ok: bool, expected: &'static str| {
-            if ok && value.is_finite() {
-                Ok(())
-            } else {
-                Err(SimError::InvalidGeometry {
-                    entity: entity(),
-                    quantity,
-                    value,
-                    expected,
-                })
-            }
-        };
+    /// The appearance of a valid world's material (validation checked its
+    /// texture's numbers: every length within
+    /// [`worlds::ranges::TEXTURE_LENGTH`], so positive, and the noise
+    /// amplitude in 0..1).
+    pub fn of(material: &worlds::Material) -> Self {
         let pattern = match &material.texture {
             Texture::Plain => Pattern::Plain,
             Texture::Stripes {
@@ -152,72 +141,36 @@ impl Appearance {
                 width,
                 colour,
                 direction,
-            } => {
-                check(
-                    "texture.period",
-                    *period,
-                    *period > 0.0,
-                    "a finite number > 0",
-                )?;
-                check(
-                    "texture.width",
-                    *width,
-                    *width >= 0.0,
-                    "a finite number >= 0",
-                )?;
-                Pattern::Stripes(
-                    *period,
-                    *width,
-                    linear(*colour),
-                    *direction == StripeDirection::Vertical,
-                )
-            }
-            Texture::Checks { size, colour } => {
-                check("texture.size", *size, *size > 0.0, "a finite number > 0")?;
-                Pattern::Checks(*size, linear(*colour))
-            }
+            } => Pattern::Stripes(
+                *period,
+                *width,
+                linear(*colour),
+                *direction == StripeDirection::Vertical,
+            ),
+            Texture::Checks { size, colour } => Pattern::Checks(*size, linear(*colour)),
             Texture::Noise {
                 scale,
                 amplitude,
                 seed,
-            } => {
-                check("texture.scale", *scale, *scale > 0.0, "a finite number > 0")?;
-                check(
-                    "texture.amplitude",
-                    *amplitude,
-                    (0.0..=1.0).contains(amplitude),
-                    "a number in 0..1",
-                )?;
-                Pattern::Noise(*scale, *amplitude, *seed)
-            }
+            } => Pattern::Noise(*scale, *amplitude, *seed),
             Texture::Poster {
                 offset,
                 elevation,
                 width,
                 height,
                 colour,
-            } => {
-                for (q, v) in [
-                    ("texture.offset", *offset),
-                    ("texture.elevation", *elevation),
-                    ("texture.width", *width),
-                    ("texture.height", *height),
-                ] {
-                    check(q, v, true, "a finite number")?;
-                }
-                Pattern::Poster(*offset, *elevation, *width, *height, linear(*colour))
-            }
+            } => Pattern::Poster(*offset, *elevation, *width, *height, linear(*colour)),
         };
         let inverse_scale = match pattern {
             Pattern::Noise(scale, ..) => 1.0 / scale,
             _ => 1.0,
         };
-        Ok(Self {
+        Self {
             base: linear(material.colour),
             pattern,
             lattice: None,
             inverse_scale,
-        })
+        }
     }
 
     /// A plain appearance (people's clothing).
@@ -417,7 +370,7 @@ mod tests {
                 "name = \"m\"\ncolour = \"#d8d4c8\"\ntexture = {texture}"
             ))
             .expect("test material parses");
-            let plain = Appearance::of(&material).unwrap();
+            let plain = Appearance::of(&material);
             let mut tabled = plain.clone();
             tabled.tabulate_noise(-1.0, 5.0);
             assert_eq!(
