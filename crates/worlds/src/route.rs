@@ -61,6 +61,7 @@ use crate::geometry::{
 };
 use crate::model::{Door, Point, Route, Shape, Side, World};
 use crate::plan::Plan;
+use std::borrow::Borrow;
 
 /// A solid part of the plan: every point within `radius` of the segment
 /// `a`–`b` (a capsule). Walls are their centre line with half their
@@ -88,6 +89,29 @@ impl Obstacle {
     pub fn surface_distance(&self, p: Point) -> (f64, Point) {
         let (q, _) = closest_point_on_segment(p, self.a, self.b);
         (distance(p, q) - self.radius, q)
+    }
+
+    /// [`Obstacle::surface_distance`]'s distance by a square root instead
+    /// of `hypot` (several times faster), and a bound on how far the two
+    /// can differ: `|rough − exact| ≤ bound`. The tracer uses it to skip
+    /// obstacles that cannot be the one it looks for and computes the
+    /// exact distance of the rest, so no result changes by a bit.
+    ///
+    /// The bound: `√(dx² + dy²)` is within 1.5 ε of the true length `s`
+    /// (two products and a sum, each rounded by ε/2, halved by the root,
+    /// and the root's own rounding), `hypot` within ε, and subtracting the
+    /// radius rounds each by ε/2 of the larger, so 4 ε (s + radius) covers
+    /// the difference; 8 ε leaves room, and 1e-150 m covers squares that
+    /// underflow.
+    #[inline]
+    fn rough_surface_distance(&self, p: Point) -> (f64, f64) {
+        let (q, _) = closest_point_on_segment(p, self.a, self.b);
+        let d = sub(p, q);
+        let s = (d[0] * d[0] + d[1] * d[1]).sqrt();
+        (
+            s - self.radius,
+            8.0 * f64::EPSILON * (s + self.radius) + 1e-150,
+        )
     }
 }
 
@@ -297,16 +321,52 @@ pub fn trace_with(
 }
 
 /// The nearest surface to `p`: its distance (metres), the nearest point of
-/// its centre line, and its index.
-fn nearest(obstacles: &[Obstacle], p: Point) -> Option<(f64, Point, usize)> {
+/// its centre line, and its index (the first of equals).
+///
+/// Exactly the minimum of [`Obstacle::surface_distance`] over `obstacles`,
+/// found faster: a first pass takes every obstacle's rough distance
+/// ([`Obstacle::rough_surface_distance`]); only those whose rough distance
+/// is within both bounds of the least can be the nearest, and only their
+/// exact distances are computed (the first obstacle's always, as the
+/// search over all of them starts from it).
+fn nearest<O: Borrow<Obstacle>>(obstacles: &[O], p: Point) -> Option<(f64, Point, usize)> {
+    let (mut least, mut least_bound) = (f64::INFINITY, 0.0);
+    for obstacle in obstacles {
+        let (d, bound) = obstacle.borrow().rough_surface_distance(p);
+        if d < least {
+            (least, least_bound) = (d, bound);
+        }
+    }
     let mut best: Option<(f64, Point, usize)> = None;
     for (i, obstacle) in obstacles.iter().enumerate() {
+        let obstacle = obstacle.borrow();
+        if i > 0 {
+            let (d, bound) = obstacle.rough_surface_distance(p);
+            // Not `d > ...`: every obstacle that might be nearest is looked at.
+            if !(d <= least + least_bound + bound) {
+                continue;
+            }
+        }
         let (d, q) = obstacle.surface_distance(p);
         if best.is_none_or(|(bd, _, _)| d < bd) {
             best = Some((d, q, i));
         }
     }
     best
+}
+
+/// Whether `obstacle`'s exact surface distance from `p` is at most `limit`,
+/// computing it only when its rough distance cannot say.
+#[inline]
+fn within(obstacle: &Obstacle, p: Point, limit: f64) -> bool {
+    let (d, bound) = obstacle.rough_surface_distance(p);
+    if d + bound <= limit {
+        true
+    } else if d - bound > limit {
+        false
+    } else {
+        obstacle.surface_distance(p).0 <= limit
+    }
 }
 
 /// The nearest surface to `p` lying on the `side` of a robot at `p` facing
@@ -351,7 +411,12 @@ pub fn nearest_on_side(
 
 /// Move `p` onto the level set `D = target` by Newton steps along the
 /// distance field's gradient; `None` if it does not settle.
-fn project(obstacles: &[Obstacle], mut p: Point, target: f64, iterations: usize) -> Option<Point> {
+fn project<O: Borrow<Obstacle>>(
+    obstacles: &[O],
+    mut p: Point,
+    target: f64,
+    iterations: usize,
+) -> Option<Point> {
     for _ in 0..iterations {
         let (d, q, _) = nearest(obstacles, p)?;
         let error = target - d;
@@ -367,14 +432,14 @@ fn project(obstacles: &[Obstacle], mut p: Point, target: f64, iterations: usize)
 
 /// The obstacles that can be the nearest to some point within `radius` of
 /// `centre`: those within the nearest one's distance plus `2 radius`.
-fn near_obstacles(obstacles: &[Obstacle], centre: Point, radius: f64) -> Vec<Obstacle> {
+fn near_obstacles(obstacles: &[Obstacle], centre: Point, radius: f64) -> Vec<&Obstacle> {
     let Some((nearest_distance, _, _)) = nearest(obstacles, centre) else {
         return Vec::new();
     };
+    let limit = nearest_distance + 2.0 * radius;
     obstacles
         .iter()
-        .filter(|o| o.surface_distance(centre).0 <= nearest_distance + 2.0 * radius)
-        .cloned()
+        .filter(|o| within(o, centre, limit))
         .collect()
 }
 
@@ -386,14 +451,14 @@ fn near_obstacles(obstacles: &[Obstacle], centre: Point, radius: f64) -> Vec<Obs
 /// active surface's tangent is scored by the worst rate at which it closes
 /// in on any active surface, and the best is taken (so the trace turns onto
 /// the second wall).
-fn tangent(obstacles: &[Obstacle], p: Point, sign: f64) -> Option<Point> {
+fn tangent<O: Borrow<Obstacle>>(obstacles: &[O], p: Point, sign: f64) -> Option<Point> {
     let (nearest_distance, _, _) = nearest(obstacles, p)?;
+    let limit = nearest_distance + 1e-6;
     let gradients: Vec<Point> = obstacles
         .iter()
-        .filter_map(|o| {
-            let (d, q) = o.surface_distance(p);
-            (d <= nearest_distance + 1e-6).then(|| normalize(sub(p, q)))?
-        })
+        .map(Borrow::borrow)
+        .filter(|o| within(o, p, limit))
+        .filter_map(|o| normalize(sub(p, o.surface_distance(p).1)))
         .collect();
     gradients
         .iter()

@@ -60,9 +60,8 @@
 //! to the earlier place. The confidence is the best score divided by the
 //! number of known cells of that stored grid, clamped to [0, 1].
 
-use crate::recogniser::RecogniserError;
-use crate::sonar::occupancy::{OccupancyGrid, OccupancyGridBuilder, OccupancyGridConfig};
-use crate::sonar::places::{PlaceFeature, PlaceMatcher, TranslationSearch, check_spacing};
+use crate::sonar::occupancy::{OccupancyGrid, OccupancyGridConfig};
+use crate::sonar::places::{PlaceFeature, PlaceMatcher, TranslationSearch};
 use serde::{Deserialize, Serialize};
 
 const NAME: &str = "occupancy grid matching";
@@ -224,38 +223,9 @@ pub struct OccupancyGridMatcher {
 }
 
 impl OccupancyGridMatcher {
-    /// A matcher with no places yet.
-    ///
-    /// # Errors
-    /// [`RecogniserError::BadParameter`] for a bad spacing or grid configuration.
-    pub fn new(parameters: GridMatchingParameters) -> Result<Self, RecogniserError> {
-        check_spacing(NAME, parameters.spacing)?;
-        parameters.translation.check(NAME)?;
-        let matcher = PlaceMatcher::new(NAME, &parameters.grid)?;
-        Ok(Self {
-            parameters,
-            matcher,
-        })
-    }
-
-    /// The parameters.
-    pub fn parameters(&self) -> &GridMatchingParameters {
-        &self.parameters
-    }
-
-    /// The training frame index of each stored grid.
-    pub fn place_frames(&self) -> &[usize] {
-        self.matcher.place_frames()
-    }
-
     /// Each stored grid's signed cell values, row-major, numbered as the responses.
     pub fn place_grid(&self, place: usize) -> Option<&[i8]> {
         self.matcher.places().get(place).map(|(g, _)| g.as_slice())
-    }
-
-    /// The grid builder.
-    pub fn builder(&self) -> &OccupancyGridBuilder {
-        self.matcher.builder()
     }
 
     /// Hill-climb the recognition grid's signed values over stored grid `place`.
@@ -270,7 +240,7 @@ impl OccupancyGridMatcher {
     }
 }
 
-crate::sonar::places::place_matcher_recogniser!(OccupancyGridMatcher);
+crate::sonar::places::place_matcher_recogniser!(OccupancyGridMatcher, GridMatchingParameters);
 crate::sonar::places::place_spacing_tunable!(OccupancyGridMatcher);
 
 #[cfg(test)]
@@ -279,6 +249,7 @@ mod tests {
     use crate::calibration::{CalibrationOptions, calibrate};
     use crate::observation::Observation;
     use crate::recogniser::Recogniser;
+    use crate::recogniser::RecogniserError;
     use crate::sonar::input::rooms::*;
 
     #[test]

@@ -71,9 +71,8 @@
 #[cfg(test)]
 use crate::calibration::Tunable;
 use crate::kernels;
-use crate::recogniser::RecogniserError;
-use crate::sonar::occupancy::{OccupancyGrid, OccupancyGridBuilder, OccupancyGridConfig};
-use crate::sonar::places::{PlaceFeature, PlaceMatcher, TranslationSearch, check_spacing};
+use crate::sonar::occupancy::{OccupancyGrid, OccupancyGridConfig};
+use crate::sonar::places::{PlaceFeature, PlaceMatcher, TranslationSearch};
 use serde::{Deserialize, Serialize};
 
 const NAME: &str = "occupancy histogram matching";
@@ -437,38 +436,9 @@ pub struct OccupancyHistogramMatcher {
 }
 
 impl OccupancyHistogramMatcher {
-    /// A matcher with no places yet.
-    ///
-    /// # Errors
-    /// [`RecogniserError::BadParameter`] for a bad spacing or grid configuration.
-    pub fn new(parameters: OhmParameters) -> Result<Self, RecogniserError> {
-        check_spacing(NAME, parameters.spacing)?;
-        parameters.translation.check(NAME)?;
-        let matcher = PlaceMatcher::new(NAME, &parameters.grid)?;
-        Ok(Self {
-            parameters,
-            matcher,
-        })
-    }
-
-    /// The parameters.
-    pub fn parameters(&self) -> &OhmParameters {
-        &self.parameters
-    }
-
     /// The stored places' histograms, numbered as the responses.
     pub fn places(&self) -> &[OccupancyHistograms] {
         self.matcher.places()
-    }
-
-    /// The training frame index of each place.
-    pub fn place_frames(&self) -> &[usize] {
-        self.matcher.place_frames()
-    }
-
-    /// The grid builder.
-    pub fn builder(&self) -> &OccupancyGridBuilder {
-        self.matcher.builder()
     }
 
     /// Match recognition histograms against one stored place's.
@@ -495,7 +465,7 @@ impl OccupancyHistogramMatcher {
     }
 }
 
-crate::sonar::places::place_matcher_recogniser!(OccupancyHistogramMatcher);
+crate::sonar::places::place_matcher_recogniser!(OccupancyHistogramMatcher, OhmParameters);
 crate::sonar::places::place_spacing_tunable!(OccupancyHistogramMatcher);
 
 #[cfg(test)]
@@ -504,8 +474,10 @@ mod tests {
     use crate::calibration::{CalibrationOptions, calibrate};
     use crate::observation::{Observation, TrainingRun};
     use crate::recogniser::Recogniser;
+    use crate::recogniser::RecogniserError;
     use crate::sonar::input::rooms::*;
     use crate::sonar::occupancy::CellState;
+    use crate::sonar::occupancy::OccupancyGridBuilder;
 
     fn axis(o: &[u8], e: &[u8], u: &[u8]) -> AxisHistogram {
         AxisHistogram {

@@ -263,15 +263,21 @@ pub(crate) struct PlaceMatcher<F: PlaceFeature> {
 }
 
 impl<F: PlaceFeature> PlaceMatcher<F> {
-    /// A matcher with no places yet, for grids of `config`, whose errors
+    /// A matcher with no places yet, learning one every `spacing` metres
+    /// and searching `translation`, for grids of `config`, whose errors
     /// name `recogniser`.
     ///
     /// # Errors
-    /// [`RecogniserError::BadParameter`] for a bad grid configuration.
+    /// [`RecogniserError::BadParameter`] for a bad spacing, translation
+    /// search or grid configuration.
     pub(crate) fn new(
         recogniser: &'static str,
+        spacing: f64,
+        translation: &TranslationSearch,
         config: &OccupancyGridConfig,
     ) -> Result<Self, RecogniserError> {
+        check_spacing(recogniser, spacing)?;
+        translation.check(recogniser)?;
         let builder = grid_builder(recogniser, config)?;
         let grid = builder.unknown_grid();
         Ok(Self {
@@ -421,11 +427,46 @@ pub(crate) use place_spacing_tunable;
 /// `Recogniser` for a grid matcher that delegates to its [`PlaceMatcher`]
 /// (occupancy-grid matching, occupancy histogram matching): learn a place
 /// every `parameters.spacing` metres, respond with the best place within
-/// `parameters.max_shift()` cells, one response per stored place. The type
-/// must have `matcher` and `parameters` fields, and the module a `NAME`
+/// `parameters.max_shift()` cells, one response per stored place; and the
+/// matcher's constructor and accessors. The type must have `matcher` and
+/// `parameters` (of the type given second) fields, and the module a `NAME`
 /// constant.
 macro_rules! place_matcher_recogniser {
-    ($recogniser:ty) => {
+    ($recogniser:ty, $parameters:ty) => {
+        impl $recogniser {
+            /// A matcher with no places yet.
+            ///
+            /// # Errors
+            /// [`crate::RecogniserError::BadParameter`] for a bad spacing or grid configuration.
+            pub fn new(parameters: $parameters) -> Result<Self, $crate::RecogniserError> {
+                let matcher = $crate::sonar::places::PlaceMatcher::new(
+                    NAME,
+                    parameters.spacing,
+                    &parameters.translation,
+                    &parameters.grid,
+                )?;
+                Ok(Self {
+                    parameters,
+                    matcher,
+                })
+            }
+
+            /// The parameters.
+            pub fn parameters(&self) -> &$parameters {
+                &self.parameters
+            }
+
+            /// The training frame index of each stored place.
+            pub fn place_frames(&self) -> &[usize] {
+                self.matcher.place_frames()
+            }
+
+            /// The grid builder.
+            pub fn builder(&self) -> &$crate::sonar::occupancy::OccupancyGridBuilder {
+                self.matcher.builder()
+            }
+        }
+
         impl $crate::recogniser::Recogniser for $recogniser {
             fn name(&self) -> &'static str {
                 NAME
