@@ -342,8 +342,10 @@ fn nearest<O: Borrow<Obstacle>>(obstacles: &[O], p: Point) -> Option<(f64, Point
         let obstacle = obstacle.borrow();
         if i > 0 {
             let (d, bound) = obstacle.rough_surface_distance(p);
-            // Not `d > ...`: every obstacle that might be nearest is looked at.
-            if !(d <= least + least_bound + bound) {
+            // Only a rough distance beyond the least by both bounds rules
+            // an obstacle out (a NaN one is looked at, as the search over
+            // all of them would).
+            if d > least + least_bound + bound {
                 continue;
             }
         }
