@@ -504,10 +504,15 @@ impl Canvas<'_> {
         }
     }
 
-    fn grid(&mut self) {
+    /// The plan's extent `(x0, x1, y0, y1)` and the location grid's
+    /// columns and rows over it `(first_col, last_col, first_row,
+    /// last_row)`, or `None` when the grid's cell is not a positive number
+    /// or too fine to draw usefully (over 40,000 cells).
+    #[allow(clippy::type_complexity)]
+    fn grid_span(&self) -> Option<((f64, f64, f64, f64), (i64, i64, i64, i64))> {
         let grid = self.world.grid;
         if !(grid.cell_size.is_finite() && grid.cell_size > 0.0) {
-            return;
+            return None;
         }
         let (x0, x1, y0, y1) = self.plan_extent();
         let first_col = ((x0 - grid.origin[0]) / grid.cell_size).floor() as i64;
@@ -516,8 +521,17 @@ impl Canvas<'_> {
         let last_row = ((y1 - grid.origin[1]) / grid.cell_size).ceil() as i64;
         // In f64: with a cell of 1e-9 m the counts overflow an i64 product.
         if (last_col - first_col) as f64 * (last_row - first_row) as f64 > 40_000.0 {
-            return; // too fine to draw usefully
+            return None;
         }
+        Some(((x0, x1, y0, y1), (first_col, last_col, first_row, last_row)))
+    }
+
+    fn grid(&mut self) {
+        let grid = self.world.grid;
+        let Some(((x0, x1, y0, y1), (first_col, last_col, first_row, last_row))) = self.grid_span()
+        else {
+            return;
+        };
         let line = dashed(1.0, 6.0, 5.0);
         let cx = |c: i64| grid.origin[0] + c as f64 * grid.cell_size;
         let cy = |r: i64| grid.origin[1] + r as f64 * grid.cell_size;
@@ -543,18 +557,10 @@ impl Canvas<'_> {
     /// Each location cell's `column,row` label in its top-left corner.
     fn grid_labels(&mut self) {
         let grid = self.world.grid;
-        if !(grid.cell_size.is_finite() && grid.cell_size > 0.0) {
+        let Some(((x0, x1, y0, y1), (first_col, last_col, first_row, last_row))) = self.grid_span()
+        else {
             return;
-        }
-        let (x0, x1, y0, y1) = self.plan_extent();
-        let first_col = ((x0 - grid.origin[0]) / grid.cell_size).floor() as i64;
-        let last_col = ((x1 - grid.origin[0]) / grid.cell_size).ceil() as i64;
-        let first_row = ((y0 - grid.origin[1]) / grid.cell_size).floor() as i64;
-        let last_row = ((y1 - grid.origin[1]) / grid.cell_size).ceil() as i64;
-        // In f64: with a cell of 1e-9 m the counts overflow an i64 product.
-        if (last_col - first_col) as f64 * (last_row - first_row) as f64 > 40_000.0 {
-            return;
-        }
+        };
         let cx = |c: i64| grid.origin[0] + c as f64 * grid.cell_size;
         let cy = |r: i64| grid.origin[1] + r as f64 * grid.cell_size;
         let cell_px = self.metres(grid.cell_size);
