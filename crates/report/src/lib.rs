@@ -1,7 +1,7 @@
 //! The study's report, drawn from results alone: whatever produced the
 //! results (the built-in study, a scenario file, a sweep), the same files.
 //!
-//! [`write`] writes into a folder:
+//! [`write()`] writes into a folder:
 //! - `results.json`, every number, with the papers' values beside ours;
 //!   `timings.json`, measured times (not deterministic, so kept apart);
 //! - `index.html`, one self-contained page (inline CSS, no scripts, no

@@ -229,7 +229,7 @@ pub fn tests(scenario: &Scenario) -> Vec<TestSpec> {
     }
 }
 
-/// How much work a scenario is, in the units [`Progress::done`] counts:
+/// How much work a scenario is, in the units of [`Progress`] (one report per unit):
 /// one per recording and one per recogniser test, per seed.
 pub fn work(loaded: &Loaded) -> usize {
     let s = &loaded.scenario;

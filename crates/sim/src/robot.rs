@@ -63,7 +63,7 @@
 //! distance to the start grows again). Laps are therefore the same length on
 //! a repeated loop, the first included.
 //!
-//! [`crate::record`] counts laps with [`crate::lap::LapTracker`], which
+//! [`crate::record()`] counts laps with [`crate::lap::LapTracker`], which
 //! applies the same rule only once the robot has passed every checkpoint of
 //! the planned lap in order, and checks the lap's length against the plan.
 

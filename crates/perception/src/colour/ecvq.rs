@@ -784,7 +784,7 @@ pub struct LambdaSearchResult {
 /// Runs k-means (`λ = 0`) from `initial`, then every grid point `g` as
 /// `λ = g D₀` warm-started from the k-means solution, then `refinements`
 /// golden-section runs on the bracket between the best grid point's
-/// neighbours ([`grid_then_golden_section`]). The result is the run of
+/// neighbours (`grid_then_golden_section`). The result is the run of
 /// highest entropy among all of them (the smallest `λ` among ties), so it is
 /// never below the best grid point. The entropy curve is jagged near its
 /// peak (a small change of `λ` can move a cluster boundary across a dense

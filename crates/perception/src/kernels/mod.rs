@@ -29,7 +29,7 @@
 //!
 //! The 8-bit HLS conversion is the one place where the *vector instruction*
 //! itself differs between CPU makers (`rcpps`, an approximate reciprocal);
-//! see [`crate::colour::spaces::Reciprocals`] for how its default gives the
+//! see [`crate::colour::reciprocals::Reciprocals`] for how its default gives the
 //! same bits everywhere.
 
 pub(crate) mod counting;

@@ -15,7 +15,7 @@
 //! - the first training frame is stored; after that a frame is stored when
 //!   the distance travelled since the last stored frame is at least the
 //!   spacing (less 1 micrometre, so that three 0.5 m steps count as 1.5 m in
-//!   floating point): the places of [`crate::sonar::places::place_frames`],
+//!   floating point): the places of `sonar::places::place_frames`,
 //!   as the grid matchers store theirs. Training is one pass in the run's
 //!   order (the first lap);
 //! - the response is the stored pattern with the largest dot product, ties

@@ -1,15 +1,15 @@
 //! Places every spacing of travel, and the place matcher both grid matchers
 //! are (Duckett & Nehmzow, AAAI 2000: "places added at 1.5 m intervals").
 //!
-//! - [`place_frames`]: which training frames become places — the first,
+//! - `place_frames`: which training frames become places — the first,
 //!   then each at least the spacing of true travel
 //!   ([`crate::GroundTruth::travelled`], the paper's retrospectively
 //!   corrected odometry) past the last place, less [`SPACING_SLACK`]. The
 //!   nearest-neighbour classifier, occupancy-grid matching and occupancy
 //!   histogram matching all store their places so.
-//! - [`PlaceMatcher`]: a place recogniser over local occupancy grids, generic
+//! - `PlaceMatcher`: a place recogniser over local occupancy grids, generic
 //!   over what it keeps of each place's grid and how it scores a scan's grid
-//!   against it ([`PlaceFeature`]): occupancy-grid matching keeps the grid
+//!   against it (`PlaceFeature`): occupancy-grid matching keeps the grid
 //!   and hill-climbs translations, OHM keeps the grid's two histograms and
 //!   convolves them. Both respond with the place of the highest score, ties
 //!   to the earlier place.
