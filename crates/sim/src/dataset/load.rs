@@ -485,14 +485,14 @@ impl Recording {
     /// - frames out of order; times negative or decreasing; distances
     ///   travelled negative or decreasing; laps decreasing; poses not
     ///   finite or outside the world's walls and rooms (by more than
-    ///   [`POSE_MARGIN`]); a location index beyond the locations; a
+    ///   `POSE_MARGIN`); a location index beyond the locations; a
     ///   location-grid cell that is not the pose's cell in the world's grid;
     ///   a room the world does not have;
     /// - image paths that leave the folder (absolute, `..`, or a symbolic
     ///   link out), missing images, and images whose PNG header states
     ///   another size than the manifest (checked before decoding: nothing
     ///   is allocated for a header's claim) or, without a manifest, more
-    ///   than [`MAX_IMAGE_SIDE`] a side or [`MAX_IMAGE_PIXELS`], or another
+    ///   than `MAX_IMAGE_SIDE` a side or `MAX_IMAGE_PIXELS`, or another
     ///   size than the first image's;
     /// - sonar and laser rows that are not each frame's whole scan in order:
     ///   with a manifest that states the sensors, exactly its count for

@@ -15,7 +15,7 @@ use serde::{Deserialize, Serialize};
 /// Three models of how surfaces echo, by the switches below: the default
 /// hears mirrored echoes near normal incidence, rough surfaces' diffuse
 /// echoes, corners and edges, against a detection threshold
-/// ([`super::echoes`]); [`SonarConfig::purely_specular`] only the mirrored
+/// (`sensors::echoes`); [`SonarConfig::purely_specular`] only the mirrored
 /// echoes (every surface a mirror beyond its critical angle, as in earlier
 /// versions); [`SonarConfig::ideal`] every surface at any incidence.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
@@ -68,14 +68,14 @@ pub struct SonarConfig {
     pub receive_radius: f64,
     /// Whether rough surfaces echo diffusely (default true): a surface with
     /// relief (`worlds::Surface`) scatters part of the sound back at any
-    /// incidence and mirrors less of it ([`super::echoes`], "Rough
+    /// incidence and mirrors less of it (`sensors::echoes`, "Rough
     /// surfaces"). Off, every surface is a mirror.
     pub diffuse: bool,
     /// Whether concave right-angle corners echo as retro-reflectors, from
-    /// their apex (default true; [`super::echoes`], "Corners").
+    /// their apex (default true; `sensors::echoes`, "Corners").
     pub corners: bool,
     /// Whether convex corners echo as diffracting edges (default true;
-    /// [`super::echoes`], "Edges").
+    /// `sensors::echoes`, "Edges").
     pub edges: bool,
     /// Frequency of the pulse, in hertz (default 49,400: the Polaroid
     /// 600-series transducer of the Nomad 200; 20 kHz to 250 kHz, the
@@ -93,7 +93,7 @@ pub struct SonarConfig {
     pub absorption_db_per_m: f64,
     /// Range out to which the echo of a smooth wall square on is heard, in
     /// metres (default 10.7: the rated maximum range of the Polaroid 6500
-    /// ranging module); sets the detection threshold ([`super::echoes`],
+    /// ranging module); sets the detection threshold (`sensors::echoes`,
     /// "Detection"). Readings beyond `max_range` are dropped all the same.
     /// 0.1 m to 100 m.
     #[schemars(range(min = 0.1, max = 100.0))]

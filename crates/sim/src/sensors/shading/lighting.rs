@@ -347,7 +347,7 @@ impl Lighting {
     /// difference of the two heights split into an `f32` and its `f32`
     /// remainder (so it keeps its precision whatever the heights), the
     /// squared distance from it and the light's squared horizontal distance,
-    /// and the share from there by [`falloff`] (relative error below 2e-7).
+    /// and the share from there by `falloff` (relative error below 2e-7).
     /// The shares are summed in `f32` and the sum added to the ambient light
     /// in `f64`, so with no light in `terms` the result is the ambient
     /// exactly. Shares near a light (squared distance at most 1e-12 m²) are
@@ -555,7 +555,7 @@ const LANES: usize = 8;
 
 /// The row kernels' ([`Lighting::wall_irradiance_rows`],
 /// [`Lighting::plane_irradiance_rows`]) inputs and outputs are whole blocks
-/// of this many rows: they light [`LANES`] rows at once, then the last
+/// of this many rows: they light `LANES` rows at once, then the last
 /// block of this many if one is left (a run of 9 to 12 rows costs a block
 /// and a half, not two).
 pub const ROW_BLOCK: usize = LANES / 2;
