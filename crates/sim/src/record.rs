@@ -447,8 +447,8 @@ pub struct DriveReport {
 /// The driving of one run, a physics step at a time: the robot, its
 /// controller, the laps against their plan, the stops, the budget.
 pub struct Drive<'w> {
-    world: &'w World,
-    /// The world's plan, validated once: the scene and the sensors build from it.
+    /// The world's plan, validated once: the scene and the sensors build
+    /// from it, and it holds the world.
     valid: ValidPlan<'w>,
     config: &'w SimConfig,
     route: &'w Route,
@@ -564,7 +564,6 @@ impl<'w> Drive<'w> {
             lap: 0,
         };
         let drive = Self {
-            world,
             valid,
             config,
             route,
@@ -644,7 +643,7 @@ impl<'w> Drive<'w> {
     /// [`SimError::LapTooShort`]), the budget spent
     /// ([`SimError::RunTooLong`]).
     pub fn step(&mut self) -> Result<Option<Stop>, SimError> {
-        let (world, config, robot) = (self.world, self.config, &self.config.robot);
+        let (world, config, robot) = (self.valid.world(), self.config, &self.config.robot);
         let dt = self.dt;
         let time = self.step as f64 * dt;
         if self.step >= self.budget.steps {

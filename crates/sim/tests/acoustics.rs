@@ -7,13 +7,7 @@
 mod common;
 use perception::{Pose2, SonarScan};
 use sim::sensors::SonarConfig;
-use sim::{SensorConfig, SensorSuite, WorldState};
-
-/// The sensors of `world` (given a room and a route if it lacks them, as
-/// validation asks: [`common::with_room_and_route`]).
-fn sensors_of(world: &worlds::World, config: &SensorConfig) -> Result<SensorSuite, sim::SimError> {
-    SensorSuite::of_world(&common::with_room_and_route(world.clone()), config)
-}
+use sim::{SensorConfig, WorldState};
 
 /// FNV-1a over the bits of every reading of `scans`: bearing, then range
 /// (`u64::MAX` for no echo).
@@ -116,7 +110,7 @@ fn scans(world: &worlds::World, sonar: SonarConfig) -> Vec<SonarScan> {
         sonar: Some(sonar),
         ..SensorConfig::default()
     };
-    let suite = sensors_of(world, &config).expect("suite builds");
+    let suite = common::sensors_of(world, &config).expect("suite builds");
     let mut out = Vec::new();
     for k in 0..40 {
         let t = k as f64 * 0.37;
@@ -190,7 +184,7 @@ fn reading(
     pose: Pose2,
     bearing_deg: f64,
 ) -> Option<f64> {
-    let suite = sensors_of(world, config).expect("suite builds");
+    let suite = common::sensors_of(world, config).expect("suite builds");
     let scan = suite
         .capture(&WorldState::at(world, 0.0), pose, 7)
         .sonar

@@ -14,12 +14,6 @@ use sim::sensors::{
 };
 use sim::{Perturbation, SensorConfig, SensorSuite, SimError, WorldState};
 
-/// The sensors of `world` (given a room and a route if it lacks them, as
-/// validation asks: [`common::with_room_and_route`]).
-fn sensors_of(world: &worlds::World, config: &SensorConfig) -> Result<SensorSuite, sim::SimError> {
-    SensorSuite::of_world(&common::with_room_and_route(world.clone()), config)
-}
-
 /// The ray-cast plan of `world` (given a room and a route if it lacks them).
 fn plan_of(world: &worlds::World) -> Plan {
     let world = common::with_room_and_route(world.clone());
@@ -248,7 +242,8 @@ fn bad_worlds_give_errors_that_name_the_entity() {
         "#,
     );
     // The world is checked once, by validation, which names what is wrong.
-    let invalid = |world: &worlds::World| match sensors_of(world, &SensorConfig::default()) {
+    let invalid = |world: &worlds::World| match common::sensors_of(world, &SensorConfig::default())
+    {
         Err(SimError::InvalidWorld(errors)) => errors.errors,
         Err(other) => panic!("expected InvalidWorld, got {other}"),
         Ok(_) => panic!("expected InvalidWorld, got a suite"),
@@ -271,7 +266,7 @@ fn bad_worlds_give_errors_that_name_the_entity() {
     }
     let mut config = SensorConfig::default();
     config.sonar.as_mut().unwrap().crosstalk_probability = 1.5;
-    match sensors_of(&box_room(0.5, ""), &config) {
+    match common::sensors_of(&box_room(0.5, ""), &config) {
         Err(SimError::InvalidConfig { field, value, .. }) => {
             assert_eq!(field, "sonar.crosstalk_probability");
             assert_eq!(value, 1.5);
@@ -283,7 +278,7 @@ fn bad_worlds_give_errors_that_name_the_entity() {
     let camera = config.camera.as_mut().unwrap();
     (camera.elevation_top_deg, camera.elevation_bottom_deg) = (45.000_000_000_001, 45.0);
     camera.height = 1 << 16;
-    match sensors_of(&box_room(0.5, ""), &config) {
+    match common::sensors_of(&box_room(0.5, ""), &config) {
         Err(SimError::InvalidConfig { field, value, .. }) => {
             assert_eq!(field, "camera.height");
             assert_eq!(value, 65536.0);
@@ -297,8 +292,8 @@ fn bad_worlds_give_errors_that_name_the_entity() {
 fn every_built_in_world_builds_a_sensor_suite_and_senses_its_route_start() {
     for name in worlds::builtin::names() {
         let world = worlds::builtin::get(name).unwrap();
-        let suite =
-            sensors_of(&world, &SensorConfig::default()).unwrap_or_else(|e| panic!("{name}: {e}"));
+        let suite = common::sensors_of(&world, &SensorConfig::default())
+            .unwrap_or_else(|e| panic!("{name}: {e}"));
         if let Some(worlds::Route::WallFollow { start, .. }) = world.routes.first() {
             let pose = Pose2::new(
                 start.position[0],
@@ -461,7 +456,7 @@ fn one_colour_room_under_ambient_light_has_the_hand_computed_colour() {
     // linear, which encodes to 1.055 * 0.1079303^(1/2.4) - 0.055 = 0.362249,
     // times 255 = 92.37: code 92, for every pixel (walls, floor and ceiling).
     let world = box_room(0.5, "");
-    let suite = sensors_of(&world, &ideal_config()).unwrap();
+    let suite = common::sensors_of(&world, &ideal_config()).unwrap();
     let ring = suite
         .capture(&WorldState::at(&world, 0.0), Pose2::new(2.0, 1.5, 0.3), 1)
         .ring
@@ -502,7 +497,7 @@ fn point_light_follows_inverse_square_and_lambert() {
         donut: None,
         ..CameraConfig::default()
     });
-    let suite = sensors_of(&world, &config).unwrap();
+    let suite = common::sensors_of(&world, &config).unwrap();
     let ring = suite
         .capture(&WorldState::at(&world, 0.0), Pose2::new(2.0, 1.5, 0.0), 1)
         .ring
@@ -512,7 +507,7 @@ fn point_light_follows_inverse_square_and_lambert() {
     // Exposure 2 doubles the linear value: 0.1135361, code 95 (1.055 *
     // 0.1135361^(1/2.4) - 0.055 = 0.37136, * 255 = 94.7).
     config.camera.as_mut().unwrap().exposure = 2.0;
-    let suite = sensors_of(&world, &config).unwrap();
+    let suite = common::sensors_of(&world, &config).unwrap();
     let ring = suite
         .capture(&WorldState::at(&world, 0.0), Pose2::new(2.0, 1.5, 0.0), 1)
         .ring
@@ -532,7 +527,7 @@ fn lights_off_darken_the_ring() {
         schedule = [{ time = 10.0, level = 0.0 }]
         "#,
     );
-    let suite = sensors_of(&world, &SensorConfig::default()).unwrap();
+    let suite = common::sensors_of(&world, &SensorConfig::default()).unwrap();
     let pose = Pose2::new(1.0, 1.0, 0.0);
     let lit = suite
         .capture(&WorldState::at(&world, 0.0), pose, 3)
@@ -567,7 +562,7 @@ fn lights_off_darken_the_ring() {
         &mut config,
     )
     .unwrap();
-    let suite2 = sensors_of(&world2, &config).unwrap();
+    let suite2 = common::sensors_of(&world2, &config).unwrap();
     let dark2 = suite2
         .capture(&WorldState::at(&world2, 0.0), pose, 3)
         .ring
@@ -601,7 +596,7 @@ fn low_furniture_occludes_only_low_elevations() {
     //   it, 0.497 m at the far edge: it lands on the crate's top: red.
     // - Row 31, e = -27.25 deg, tan = 0.51503: 0.485 m at the near face: red.
     let world = crate_room(0.6, "");
-    let suite = sensors_of(&world, &ideal_config()).unwrap();
+    let suite = common::sensors_of(&world, &ideal_config()).unwrap();
     let ring = suite
         .capture(&WorldState::at(&world, 0.0), Pose2::new(1.0, 1.5, 0.0), 1)
         .ring
@@ -637,7 +632,7 @@ fn a_solids_top_is_lit_as_a_floor_at_its_height() {
         position = [2.2, 1.5, 1.5]
         "#,
     );
-    let suite = sensors_of(&world, &ideal_config()).unwrap();
+    let suite = common::sensors_of(&world, &ideal_config()).unwrap();
     let ring = suite
         .capture(&WorldState::at(&world, 0.0), Pose2::new(1.0, 1.5, 0.0), 1)
         .ring
@@ -651,7 +646,7 @@ fn donut_maps_radius_to_elevation() {
     let world = box_room(0.5, "");
     let mut config = ideal_config();
     config.camera.as_mut().unwrap().donut = Some(sim::sensors::DonutConfig::default());
-    let suite = sensors_of(&world, &config).unwrap();
+    let suite = common::sensors_of(&world, &config).unwrap();
     let captured = suite.capture(&WorldState::at(&world, 0.0), Pose2::new(2.0, 1.5, 0.0), 1);
     let donut = captured.donut.unwrap();
     assert_eq!(donut.size, 256);
@@ -679,7 +674,7 @@ fn sonar_without_faults_reads_the_geometric_distances() {
     // From (1, 1) the inner faces are 2.95 m east, 1.95 m north, 0.95 m west
     // and 0.95 m south; the cone's axis ray is the shortest of its five.
     let world = box_room(0.5, "");
-    let suite = sensors_of(&world, &ideal_config()).unwrap();
+    let suite = common::sensors_of(&world, &ideal_config()).unwrap();
     let scan = suite
         .capture(&WorldState::at(&world, 0.0), Pose2::new(1.0, 1.0, 0.7), 9)
         .sonar
@@ -704,7 +699,7 @@ fn sonar_without_faults_reads_the_geometric_distances() {
     // on the axis): the same readings.
     let mut config = ideal_config();
     config.sonar.as_mut().unwrap().specular = true;
-    let suite = sensors_of(&world, &config).unwrap();
+    let suite = common::sensors_of(&world, &config).unwrap();
     let scan = suite
         .capture(&WorldState::at(&world, 0.0), Pose2::new(1.0, 1.0, 0.7), 9)
         .sonar
@@ -743,7 +738,7 @@ fn specular_wall_at_grazing_incidence_gives_no_echo_or_a_long_one() {
     let world = corridor();
     let mut config = ideal_config();
     let pose = Pose2::new(1.0, 1.0, 0.0);
-    let ideal = sensors_of(&world, &config)
+    let ideal = common::sensors_of(&world, &config)
         .unwrap()
         .capture(&WorldState::at(&world, 0.0), pose, 1)
         .sonar
@@ -751,7 +746,7 @@ fn specular_wall_at_grazing_incidence_gives_no_echo_or_a_long_one() {
     let r = sonar_at(&ideal, 10.0).unwrap();
     assert!((r - 0.95 / 22.5f64.to_radians().sin()).abs() < 1e-9, "{r}");
     config.sonar.as_mut().unwrap().specular = true;
-    let specular = sensors_of(&world, &config)
+    let specular = common::sensors_of(&world, &config)
         .unwrap()
         .capture(&WorldState::at(&world, 0.0), pose, 1)
         .sonar
@@ -765,7 +760,7 @@ fn specular_wall_at_grazing_incidence_gives_no_echo_or_a_long_one() {
     // A non-specular (rough) wall echoes at any incidence.
     let mut rough = world.clone();
     rough.materials[0].acoustic.specular = false;
-    let scan = sensors_of(&rough, &config)
+    let scan = common::sensors_of(&rough, &config)
         .unwrap()
         .capture(&WorldState::at(&rough, 0.0), pose, 1)
         .sonar
@@ -793,7 +788,7 @@ fn corner_reflector_returns_a_long_echo() {
     sonar.specular = true;
     sonar.rays_per_beam = 1;
     sonar.receive_radius = 3.0;
-    let suite = sensors_of(&world, &config).unwrap();
+    let suite = common::sensors_of(&world, &config).unwrap();
     let scan = suite
         .capture(&WorldState::at(&world, 0.0), Pose2::new(2.0, 2.0, 0.0), 1)
         .sonar
@@ -808,7 +803,7 @@ fn crosstalk_at_probability_zero_changes_nothing_and_at_one_reads_a_neighbour() 
     let world = box_room(0.5, "");
     let pose = Pose2::new(1.3, 0.8, 0.0);
     let state = WorldState::at(&world, 0.0);
-    let ideal = sensors_of(&world, &ideal_config())
+    let ideal = common::sensors_of(&world, &ideal_config())
         .unwrap()
         .capture(&state, pose, 5)
         .sonar
@@ -817,7 +812,7 @@ fn crosstalk_at_probability_zero_changes_nothing_and_at_one_reads_a_neighbour() 
     // compare noise-on scans with p = 0 across two different noise-free baselines.
     let mut config = ideal_config();
     config.sonar.as_mut().unwrap().crosstalk_probability = 0.0;
-    let p0 = sensors_of(&world, &config)
+    let p0 = common::sensors_of(&world, &config)
         .unwrap()
         .capture(&state, pose, 5)
         .sonar
@@ -825,7 +820,7 @@ fn crosstalk_at_probability_zero_changes_nothing_and_at_one_reads_a_neighbour() 
     assert_eq!(p0, ideal);
     // Probability 1: every reading is its left or right neighbour's (same set).
     config.sonar.as_mut().unwrap().crosstalk_probability = 1.0;
-    let p1 = sensors_of(&world, &config)
+    let p1 = common::sensors_of(&world, &config)
         .unwrap()
         .capture(&state, pose, 5)
         .sonar
@@ -844,13 +839,13 @@ fn crosstalk_at_probability_zero_changes_nothing_and_at_one_reads_a_neighbour() 
     // Noise on, cross-talk 0 vs 1e-300 (never fires): identical bits.
     config.sonar.as_mut().unwrap().range_noise_sigma = 0.05;
     config.sonar.as_mut().unwrap().crosstalk_probability = 0.0;
-    let a = sensors_of(&world, &config)
+    let a = common::sensors_of(&world, &config)
         .unwrap()
         .capture(&state, pose, 5)
         .sonar
         .unwrap();
     config.sonar.as_mut().unwrap().crosstalk_probability = 1e-300;
-    let b = sensors_of(&world, &config)
+    let b = common::sensors_of(&world, &config)
         .unwrap()
         .capture(&state, pose, 5)
         .sonar
@@ -868,7 +863,7 @@ fn sonar_range_limits_and_noise() {
     // Along the corridor the end wall is 19.95 m away, beyond 6.5 m; the
     // cone's edge rays (+-12.5 deg) meet the side walls at 0.95 / sin(12.5
     // deg) = 4.389215 m, within range: that is the reading.
-    let scan = sensors_of(&world, &config)
+    let scan = common::sensors_of(&world, &config)
         .unwrap()
         .capture(&state, pose, 1)
         .sonar
@@ -876,7 +871,7 @@ fn sonar_range_limits_and_noise() {
     assert!((sonar_at(&scan, 0.0).unwrap() - 4.389_215).abs() < 1e-6);
     // With a 4 m maximum range, no echo.
     config.sonar.as_mut().unwrap().max_range = 4.0;
-    let scan = sensors_of(&world, &config)
+    let scan = common::sensors_of(&world, &config)
         .unwrap()
         .capture(&state, pose, 1)
         .sonar
@@ -885,7 +880,7 @@ fn sonar_range_limits_and_noise() {
     config.sonar.as_mut().unwrap().max_range = 6.5;
     // A min range of 1.0 m: the side walls at 0.95 m read 1.0 m.
     config.sonar.as_mut().unwrap().min_range = 1.0;
-    let scan = sensors_of(&world, &config)
+    let scan = common::sensors_of(&world, &config)
         .unwrap()
         .capture(&state, pose, 1)
         .sonar
@@ -894,7 +889,7 @@ fn sonar_range_limits_and_noise() {
     // Noise of 0.02 m: readings differ from ideal, by a few sigma at most.
     config.sonar.as_mut().unwrap().min_range = 0.15;
     config.sonar.as_mut().unwrap().range_noise_sigma = 0.02;
-    let scan = sensors_of(&world, &config)
+    let scan = common::sensors_of(&world, &config)
         .unwrap()
         .capture(&state, pose, 1)
         .sonar
@@ -910,7 +905,7 @@ fn laser_without_noise_reads_the_geometric_distances() {
     // From (1, 1) heading 90 deg: beam 90 (angle 0) looks +y at 1.95 m; beam
     // 0 (angle -90 deg) looks +x at 2.95 m; beam 180 looks -x at 0.95 m.
     let world = box_room(0.5, "");
-    let suite = sensors_of(&world, &ideal_config()).unwrap();
+    let suite = common::sensors_of(&world, &ideal_config()).unwrap();
     let laser = suite
         .capture(
             &WorldState::at(&world, 0.0),
@@ -930,7 +925,7 @@ fn laser_without_noise_reads_the_geometric_distances() {
 fn compass_noise_off_reads_the_heading_and_on_scatters_it() {
     let world = box_room(0.5, "");
     let state = WorldState::at(&world, 0.0);
-    let suite = sensors_of(&world, &ideal_config()).unwrap();
+    let suite = common::sensors_of(&world, &ideal_config()).unwrap();
     assert_eq!(
         suite.capture(&state, Pose2::new(1.0, 1.0, 0.7), 4).compass,
         0.7
@@ -938,7 +933,7 @@ fn compass_noise_off_reads_the_heading_and_on_scatters_it() {
     let mut config = ideal_config();
     config.compass.noise_sigma = 0.02;
     config.compass.bias = 0.1;
-    let suite = sensors_of(&world, &config).unwrap();
+    let suite = common::sensors_of(&world, &config).unwrap();
     let errors: Vec<f64> = (0..200)
         .map(|s| suite.capture(&state, Pose2::new(1.0, 1.0, 0.7), s).compass - 0.7)
         .collect();
@@ -1020,7 +1015,7 @@ fn busy_world() -> worlds::World {
 #[test]
 fn same_frame_seed_gives_the_same_bits_and_another_seed_differs() {
     let world = busy_world();
-    let suite = sensors_of(&world, &SensorConfig::default()).unwrap();
+    let suite = common::sensors_of(&world, &SensorConfig::default()).unwrap();
     let state = WorldState::at(&world, 2.0);
     let pose = Pose2::new(1.2, 1.1, 0.4);
     let a = suite.capture(&state, pose, 42);
@@ -1036,7 +1031,7 @@ fn same_frame_seed_gives_the_same_bits_and_another_seed_differs() {
 fn capture_on_one_and_two_threads_is_identical() {
     use rayon::prelude::*;
     let world = busy_world();
-    let suite = sensors_of(&world, &SensorConfig::default()).unwrap();
+    let suite = common::sensors_of(&world, &SensorConfig::default()).unwrap();
     let frames = |threads: usize| {
         rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
@@ -1148,8 +1143,8 @@ fn a_person_away_by_their_schedule_is_neither_seen_nor_sensed() {
     let with = box_room(0.4, person);
     let without = box_room(0.4, "");
     let config = ideal_config();
-    let suite = sensors_of(&with, &config).unwrap();
-    let empty = sensors_of(&without, &config).unwrap();
+    let suite = common::sensors_of(&with, &config).unwrap();
+    let empty = common::sensors_of(&without, &config).unwrap();
     let pose = Pose2::new(1.0, 1.5, 0.0);
     let alone = empty.capture(&WorldState::at(&without, 0.0), pose, 3);
     for (t, away) in [(5.0, false), (15.0, true), (25.0, false)] {

@@ -229,29 +229,11 @@ pub struct MaterialIndices {
 
 impl<'w> ValidPlan<'w> {
     /// Validation's checks passed: `plan` is `world`'s plan and `materials`
-    /// its names resolved. Fails (as validation reports it) only if a door
-    /// has no doorway, which [`Plan::new`] already refuses.
-    pub(crate) fn new(
-        world: &'w World,
-        plan: Plan,
-        materials: MaterialIndices,
-    ) -> Result<Self, Vec<ValidationError>> {
-        let mut doorways = Vec::with_capacity(world.doors.len());
-        for (door, site) in world.doors.iter().zip(&plan.doorways) {
-            match site {
-                Some(site) => doorways.push(*site),
-                None => {
-                    return Err(vec![ValidationError::DoorNotOnWall {
-                        door: door.name.clone(),
-                        centre: door.centre,
-                        wall: None,
-                        distance: f64::INFINITY,
-                        tolerance: DOOR_TOLERANCE,
-                    }]);
-                }
-            }
-        }
-        Ok(Self {
+    /// its names resolved. `None` only if a door has no doorway, which
+    /// [`Plan::new`] never leaves without an error.
+    pub(crate) fn new(world: &'w World, plan: Plan, materials: MaterialIndices) -> Option<Self> {
+        let doorways = plan.doorways.iter().copied().collect::<Option<Vec<_>>>()?;
+        Some(Self {
             world,
             plan,
             doorways,

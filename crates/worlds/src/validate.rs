@@ -96,19 +96,16 @@ impl World {
     /// `Err` lists every problem found, as [`World::validate`] does.
     pub fn valid_plan(&self) -> Result<ValidPlan<'_>, ValidationErrors> {
         let (check, _) = self.building_checks();
-        let errors = if check.errors.is_empty() {
-            // Placement built the plan (it runs whenever the numbers are sound).
-            let plan = match check.plan {
-                Some(plan) => Ok(plan),
-                None => crate::plan::Plan::new(self),
-            };
-            match plan.and_then(|plan| ValidPlan::new(self, plan, check.materials)) {
-                Ok(valid) => return Ok(valid),
-                Err(errors) => errors,
-            }
-        } else {
-            check.errors
-        };
+        // With nothing wrong, placement ran (every number was sound) and
+        // built the plan with every door in its wall.
+        if check.errors.is_empty()
+            && let Some(valid) = check
+                .plan
+                .and_then(|p| ValidPlan::new(self, p, check.materials))
+        {
+            return Ok(valid);
+        }
+        let errors = check.errors;
         Err(ValidationErrors {
             source: None,
             world: self.name.clone(),

@@ -244,3 +244,9 @@ pub fn with_room_and_route(mut world: World) -> World {
     }
     world
 }
+
+/// The sensors of `world`, given a room and a route if it lacks them
+/// ([`with_room_and_route`]), validated as every suite is.
+pub fn sensors_of(world: &World, config: &SensorConfig) -> Result<sim::SensorSuite, sim::SimError> {
+    sim::SensorSuite::of_world(&with_room_and_route(world.clone()), config)
+}
